@@ -55,7 +55,8 @@ def _mean_norm(a, b) -> float:
 
 def _norm3(v) -> float:
     """|v| of a 3-vector (scalar arithmetic: numpy's norm costs more on 3 numbers)."""
-    return math.sqrt(float(v[0]) ** 2 + float(v[1]) ** 2 + float(v[2]) ** 2)
+    x, y, z = v.tolist()
+    return math.sqrt(x ** 2 + y ** 2 + z ** 2)
 
 
 def crossing_time_s(t0_s: float, h0_m: float, t1_s: float, h1_m: float,
@@ -259,6 +260,9 @@ class TimeMaster:
                              stations, heat)
         self._other_prev = None  # (t_ns, summed non-laser force) of the last step (events)
         self.events = 0  # steps the events policy shortened to land on an event
+        # (stations above epsilon, event values) at the current state, as the last step's end
+        # found them: the next step starts from the same numbers
+        self._v_end, self._seen = None, None
         self._observe()
 
     def _observe(self, looks=None, hp_m=None) -> None:
@@ -308,7 +312,7 @@ class TimeMaster:
         total = np.zeros(3)
         for f in forces_N.values():
             total = total + f
-        if not math.isfinite(total[0] + total[1] + total[2]):  # NaN or inf in any force
+        if not math.isfinite(sum(total.tolist())):  # NaN or inf in any force
             for name, f in forces_N.items():
                 if not np.all(np.isfinite(f)):
                     raise StepError(self.t_s, f"the {name} force is not finite ({f[0]}, "
@@ -327,7 +331,8 @@ class TimeMaster:
                 if name not in lasers:
                     other = other + f
             dt_ns, y, end, parts = self._event_step(laser_f, other, beams)
-        if not math.isfinite(y[0] + y[1] + y[2] + y[3] + y[4] + y[5]):
+            self._v_end = None if end is None else (self._seen, end[0])
+        if not math.isfinite(sum(y.tolist())):
             raise StepError(self.t_s, f"the integrator gave a non-finite state over "
                             f"{dt_ns / NS_PER_S:g} s (held force {np.linalg.norm(total):.6g} N)")
         laser_end = None
@@ -426,10 +431,14 @@ class TimeMaster:
                 cap = min(cap, timer - t_ns)
         hold, parts = prop.hold(t_s, y, laser_f, kd, kd_rate, shape, rest, rest_rate)
         y1 = prop.step_held(t_s, y, cap, hold)
-        if not math.isfinite(y1[0] + y1[1] + y1[2] + y1[3] + y1[4] + y1[5]):
+        if not math.isfinite(sum(y1.tolist())):
             return cap, y1, None, parts  # advance() reports the failed integration
         seen = [look[0] >= m.min_elevation_rad for m, look in zip(pol.models, self._looks)]
-        v0 = self._values(t_s, y, seen, self._looks, self.ledger.perigee_altitude_m)[0]
+        self._seen = seen
+        if self._v_end is not None and self._v_end[0] == seen:
+            v0 = self._v_end[1]  # the last step's end values: the same state, looks, perigee
+        else:
+            v0 = self._values(t_s, y, seen, self._looks, self.ledger.perigee_altitude_m)[0]
         g0 = [v >= 0.0 for v in v0]
         end = self._values((t_ns + cap) / NS_PER_S, y1, seen)
         flipped = [i for i, (a, v) in enumerate(zip(g0, end[0])) if a != (v >= 0.0)]

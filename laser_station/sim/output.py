@@ -90,23 +90,23 @@ def time_axis(t_s, result: SimResult) -> tuple[np.ndarray, float, str]:
 
 
 def plot_jobs(result: SimResult) -> list[tuple[str, float]]:
-    """The plots a run gets, as (name of its ``_plot_NAME`` function, relative cost measured
-    on a year's campaign) in the order they are written: perigee/apogee altitude with
+    """The plots a run gets, as (name of its ``_plot_NAME`` function, its cost in seconds
+    measured on a year's campaign) in the order they are written: perigee/apogee altitude with
     engagements marked, elevation over time, the engagements, the ground track, the stations,
     the beam of a pulsed laser, and for a run over a day the campaign."""
     cols = result.timeseries
     if not cols:
         return []
-    jobs = [("altitude", 1.0), ("elevation", 2.0)]
+    jobs = [("altitude", 0.35), ("elevation", 0.55)]
     if result.engagement_intervals_s:
-        jobs.append(("engagements", 2.0))
-    jobs.append(("groundtrack", 3.0))
+        jobs.append(("engagements", 0.65))
+    jobs.append(("groundtrack", 0.75))
     if result.stations:
-        jobs.append(("stations", 0.5))
+        jobs.append(("stations", 0.15))
     if any(c.startswith("temperature_K") for c in cols):
-        jobs.append(("beam", 2.0))
+        jobs.append(("beam", 0.7))
     if result.final_t_s > LONG_RUN_S:
-        jobs.append(("campaign", 1.5))
+        jobs.append(("campaign", 0.2))
     return jobs
 
 
@@ -253,9 +253,13 @@ def _plot_campaign(plt, result: SimResult, out_dir: Path) -> Path:
     if days <= 60:
         ax1.bar(x - w / 2, passes, w, color="tab:gray", label="passes (above epsilon)")
         ax1.bar(x + w / 2, engaged, w, color="tab:orange", label="engagements")
-    else:  # a bar per day side by side is unreadable: passes behind, engagements in front
-        ax1.bar(x, passes, 1.0, color="tab:gray", label="passes (above epsilon)")
-        ax1.bar(x, engaged, 0.6, color="tab:orange", label="engagements")
+    else:  # a bar per day side by side is unreadable: passes behind (one filled staircase),
+        # engagements in front (one narrow line a day): a patch per day cost a second a year
+        ax1.stairs(passes, np.arange(days + 1) - 0.5, fill=True, color="tab:gray",
+                   label="passes (above epsilon)")
+        px_per_day = 0.85 * 10.0 * 110.0 / days  # the axes' width in pixels at dpi 110
+        ax1.vlines(x, 0, engaged, color="tab:orange", label="engagements",
+                   lw=max(0.5, 0.6 * px_per_day * 72.0 / 110.0))
     ax1.set_xlim(-0.6, days - 0.4)
     ax1.xaxis.get_major_locator().set_params(integer=True)
     ax1.set_xlabel("day since epoch (each day's passes and engagements by their start)")
@@ -362,8 +366,13 @@ def _plot_engagements(plt, result: SimResult, out_dir: Path) -> Path:
     cols = result.timeseries
     t = np.asarray(cols["t_s"])
     spans = result.engagement_intervals_s[:6]
-    fig, axes = plt.subplots(1, len(spans), figsize=(4.2 * len(spans), 4.2), squeeze=False,
-                             constrained_layout=True)
+    # Fixed margins (inches): a constrained layout of the panels and their twins cost half
+    # a second.
+    width_in = 4.2 * len(spans)
+    fig, axes = plt.subplots(1, len(spans), figsize=(width_in, 4.2), squeeze=False)
+    axes_in = (width_in - 0.75 - 0.75 - 1.45 * (len(spans) - 1)) / len(spans)
+    fig.subplots_adjust(left=0.75 / width_in, right=1.0 - 0.75 / width_in, bottom=0.13,
+                        top=0.92, wspace=1.45 / axes_in)
     stations = station_series(result)
     for k, (a, b) in enumerate(spans):
         ax = axes[0, k]
@@ -429,6 +438,10 @@ def _plot_groundtrack(plt, result: SimResult, out_dir: Path) -> Path:
     keep = np.abs(np.diff(pts[:, 0])) < 180.0  # no segment across the antimeridian
     seg = np.stack([pts[:-1], pts[1:]], axis=1)[keep]
     t_seg_h = t[::step][:-1][keep] / 3600.0
+    # Points more than two minutes apart (a decimated campaign: a year keeps a row every few
+    # minutes outside passes) would be drawn as chords across the map: dots instead, one
+    # artist (a segment each cost a second on a year's map).
+    dots = t.size > 1 and float(np.median(np.diff(t[::step]))) > 120.0
 
     def broken(lon_deg, lat_deg):  # NaN where a line jumps across the antimeridian
         jump = np.flatnonzero(np.abs(np.diff(lon_deg)) > 180.0) + 1
@@ -455,14 +468,22 @@ def _plot_groundtrack(plt, result: SimResult, out_dir: Path) -> Path:
         box_lon = (max(-180.0, np.nanmin(circ_lon) - 12.0),
                    min(180.0, np.nanmax(circ_lon) + 12.0))
 
+    # Every coastline in one line, NaN between them (one artist: 130 cost a second a map).
+    pieces = [broken(line[0], line[1]) for line in coastlines_deg()]
+    coast_lon = np.concatenate([np.append(lo, np.nan) for lo, _ in pieces])
+    coast_lat = np.concatenate([np.append(la, np.nan) for _, la in pieces])
     fig, (ax, zoom) = plt.subplots(1, 2, figsize=(17, 7.0), width_ratios=(2.0, 1.0),
                                    constrained_layout=True)
     for panel in (ax, zoom):
-        for line in coastlines_deg():
-            panel.plot(*broken(line[0], line[1]), color="0.55", lw=0.6, zorder=1)
-        track = LineCollection(seg, cmap="viridis", lw=1.0 if panel is ax else 1.6, zorder=2)
-        track.set_array(t_seg_h)
-        panel.add_collection(track)
+        panel.plot(coast_lon, coast_lat, color="0.55", lw=0.6, zorder=1)
+        if dots:
+            track = panel.scatter(pts[:, 0], pts[:, 1], c=t[::step] / 3600.0, cmap="viridis",
+                                  s=0.6 if panel is ax else 1.5, linewidths=0, zorder=2)
+        else:
+            track = LineCollection(seg, cmap="viridis", lw=1.0 if panel is ax else 1.6,
+                                   zorder=2)
+            track.set_array(t_seg_h)
+            panel.add_collection(track)
         for name, c, eps_deg, slat, slon, clon, clat, radius_km, fire in marks:
             panel.plot(clon, clat, color=c, lw=1.4, ls="--", zorder=3,
                        label=f"{name}: el >= {eps_deg:g} deg (radius {radius_km:.0f} km)")
@@ -555,7 +576,7 @@ def _title(result: SimResult) -> str:
 #: half the wall time (bench/bench_campaign.py); a short run is not worth a fork.
 PARALLEL_ROWS = 20000
 #: The time series' cost in the units of :func:`plot_jobs` (measured with them).
-_CSV_COST = 2.0
+_CSV_COST = 0.7
 
 
 def write_all(result: SimResult, out_dir: Path, parallel: bool | None = None) -> dict:

@@ -368,7 +368,7 @@ class StepPolicy:
         perigee plus the highest station's), so the time to close that distance bounds it
         too. Times 0.9 for the speed's change, and never less than ``min_ns``.
         """
-        x, yy, z, vx, vy, vz = (float(c) for c in y)
+        x, yy, z, vx, vy, vz = y.tolist()
         mu = self.models[0].mu_m3_s2
         rn = math.sqrt(x * x + yy * yy + z * z)
         energy = 0.5 * (vx * vx + vy * vy + vz * vz) - mu / rn
@@ -442,22 +442,27 @@ class Propagator:
         drag and |v|^2 (the inertial speed) for the other form.
         """
         m = self.mass_kg
-        ax, ay, az = float(other_N[0]) / m, float(other_N[1]) / m, float(other_N[2]) / m
+        ox, oy, oz = other_N.tolist()  # Python floats: numpy's scalars cost more
+        ax, ay, az = ox / m, oy / m, oz / m
         shape = 0.0
         if self.model.ballistic_m2_kg > 0.0:
             d = fast.drag_accel_m_s2(y[:3], y[3:], self.model)
-            dx, dy, dz = float(d[0]), float(d[1]), float(d[2])
+            dx, dy, dz = d.tolist()
             dd = dx * dx + dy * dy + dz * dz
             shape = 1.0 if dd > 0.0 else 0.0
         if not shape:
             w = self.model.omega_atmosphere_rad_s
-            vx, vy, vz = float(y[3] + w * y[1]), float(y[4] - w * y[0]), float(y[5])
+            x0, y0, _, vx0, vy0, vz = y.tolist()
+            vx, vy = vx0 + w * y0, vy0 - w * x0
             speed = math.sqrt(vx * vx + vy * vy + vz * vz)
             dx, dy, dz = -speed * vx, -speed * vy, -speed * vz
             dd = dx * dx + dy * dy + dz * dz
         f = (ax * dx + ay * dy + az * dz) / dd
-        size = (math.sqrt(dd) if shape
-                else float(y[3] * y[3] + y[4] * y[4] + y[5] * y[5]))
+        if shape:
+            size = math.sqrt(dd)
+        else:
+            vx0, vy0, vz0 = y[3:].tolist()
+            size = vx0 * vx0 + vy0 * vy0 + vz0 * vz0
         return f, shape, np.array([ax - f * dx, ay - f * dy, az - f * dz]), size
 
     def hold(self, t_s: float, y: np.ndarray, laser_N, kd: float, kd_rate: float, shape: float,
