@@ -378,6 +378,11 @@ def _warn_figures(result) -> None:
     """A result whose figures are not all the run's own says so on stderr (one line)."""
     if result.figures_note:
         print(f"laser-station: warning: {result.figures_note}", file=sys.stderr)
+    if getattr(result, "series_stride", 1) > 1:
+        print(f"laser-station: warning: timeseries.csv keeps one row in "
+              f"{result.series_stride} only (its rows reached output.max_rows = "
+              f"{result.scenario['output']['max_rows']}); the figures are the run's own",
+              file=sys.stderr)
 
 
 def _check_record(record: str | None) -> None:

@@ -268,6 +268,10 @@ class Output:
                            "much simulated time (every step in a pass, with the steps just "
                            "before and after, and the first and last step, are always kept); "
                            "0: every step", lo=0.0, hi=1.0e7)
+    max_rows: int = _p(250_000, "", "the time series' memory bound: when the rows kept "
+                       "reach it, every other one is dropped and from then on only every "
+                       "second one is kept (summary.json's series says so)", lo=1000,
+                       hi=100_000_000)
 
 
 @dataclass(frozen=True)

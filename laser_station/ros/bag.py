@@ -214,6 +214,7 @@ def result_from_bag(path: str | Path, wall_time_s: float = math.nan,
                         interrupted=interrupted,
                         stepping_wall_s=float(extra.get("stepping_wall_s", math.nan)),
                         timeseries=rec.columns(), decimate_s=s.output.decimate_s,
+                        series_stride=rec.stride,
                         record=record, figures_note=note, approximate=approximate)
 
 
@@ -242,7 +243,7 @@ def _series(s: Scenario, stamps, states, tracks, laser_f, drag_f, beams=None) ->
     without a track) and the geometric elevation from the state and the station; the steps
     of ``output.decimate_s``'s rule, as ``simulate`` keeps them."""
     names = s.station_names()
-    rec = StepRecorder(names, s.output.decimate_s)
+    rec = StepRecorder(names, s.output.decimate_s, s.output.max_rows)
     if not stamps:
         return rec
     t_s = np.array(stamps, dtype=np.float64) / NS_PER_S

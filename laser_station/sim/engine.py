@@ -58,7 +58,7 @@ def simulate(s: Scenario, progress: Callable[[float, float, int], None] | None =
     tm = TimeMaster(roles.propagator, initial_state(s), round(s.stop.max_duration_s * NS_PER_S),
                     names, target_heat(s))
     pulsed = tm.ledger.heat is not None
-    rec = StepRecorder(names, s.output.decimate_s)
+    rec = StepRecorder(names, s.output.decimate_s, s.output.max_rows)
     tallies = list(tm.ledger.stations.values())  # each one's view of the current state
     interrupted = False
     try:
@@ -92,7 +92,8 @@ def simulate(s: Scenario, progress: Callable[[float, float, int], None] | None =
     return SimResult.of(tm.figures(), mode="stepping", wall_time_s=time.perf_counter() - wall0,
                         scenario=s.to_dict(), interrupted=interrupted, target=target_summary(s),
                         timeseries=rec.columns() if record else {},
-                        decimate_s=s.output.decimate_s if record else math.nan)
+                        decimate_s=s.output.decimate_s if record else math.nan,
+                        series_stride=rec.stride)
 
 
 def laser_key(s: Scenario, station: str) -> str:

@@ -29,6 +29,14 @@ _ZERO3 = np.zeros(3)
 #: located to a microsecond, where any physical force moves the perigee by millimetres.
 PERIGEE_OVERSHOOT_m = 1000.0
 
+#: The ``fixed`` policy's bound on the held forces: the velocity change they make within one
+#: step, relative to the speed. Past it the held force's own change over the step (the drag
+#: goes with v^2, the line of sight with the orbit) is no longer small. Operating forces stay
+#: far below it (the thesis baseline's laser over a 0.5 s step: 3e-5 of the speed; drag at
+#: 120 km over a 10 s step: about 1e-5); the forces of issue 13 were 3.7 to 5e6 times the
+#: speed (a 1e-9 kg target's drag, Cm 0.01 N/W at 1e12 W/m^2).
+HELD_DV_FRACTION = 1.0e-2
+
 
 class StepError(RuntimeError):
     """A step could not be computed accurately: the message names the step time and the cause.
@@ -323,6 +331,7 @@ class TimeMaster:
         if prop.step_policy.policy == "fixed":
             dt_ns = min(prop.step_size_ns(self.t_s, self.y, self._looks),
                         self.t_max_ns - self.t_ns)
+            self._check_held(forces_N, total, dt_ns)
             y = prop.step(self.y, dt_ns, total)
         else:
             laser_f = [forces_N.get(k, _ZERO3) for k in lasers]
@@ -358,6 +367,26 @@ class TimeMaster:
                                 "forces change the orbit faster than any step can resolve; "
                                 "not a physical run")
 
+
+    def _check_held(self, forces_N, total, dt_ns: int) -> None:
+        """``fixed`` policy: a force held constant over a step is an approximation only while
+        it changes the velocity little within the step (the drag's deceleration time, the
+        laser's delta-v per step, far longer than the step): StepError past
+        :data:`HELD_DV_FRACTION` of the speed, the largest force named."""
+        m = self.propagator.mass_kg
+        dt_s = dt_ns / NS_PER_S
+        dv = _norm3(total) / m * dt_s
+        vx, vy, vz = self.y[3:].tolist()
+        speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+        if dv <= HELD_DV_FRACTION * speed:
+            return
+        name = max(forces_N, key=lambda k: _norm3(forces_N[k]))
+        raise StepError(self.t_s, f"the held forces change the velocity by {dv:.3g} m/s "
+                        f"({100.0 * dv / speed:.3g} % of the speed) within one {dt_s:g} s step "
+                        f"(the {name} force {_norm3(forces_N[name]):.3g} N on {m:g} kg): no "
+                        f"constant-force step this long holds them (a shorter step, or "
+                        f"integrator.policy: events, which sizes its steps by the forces)",
+                        culprit=name)
 
     # --- the events step policy ------------------------------------------------------------------
 

@@ -108,6 +108,8 @@ class SimResult(Figures):
     timeseries: dict = field(default_factory=dict)
     target: dict = field(default_factory=dict)  # a catalogued target (sim.assembly.target_summary)
     decimate_s: float = math.nan  # output.decimate_s of the time series (NaN: none)
+    # The time series thinned to every stride-th row the rule keeps (output.max_rows; 1: not)
+    series_stride: int = 1
     record: str | None = None  # run: "all" or "passes" (the bag's steps), "none" (no bag)
     # Figures not straight from the run (a decimated bag cut short): why, and which are not
     # exact (summary.json says so beside them).
@@ -152,6 +154,10 @@ class SimResult(Figures):
             extra["series"] = {"rows": len(self.timeseries["t_s"]),
                                "decimate_s": self.decimate_s,
                                "rule": SeriesRule(self.decimate_s).describe()}
+            if self.series_stride > 1:
+                extra["series"]["thinned"] = (
+                    f"one row in {self.series_stride} of the rule's: the rows reached "
+                    f"output.max_rows (the memory bound); passes are no longer kept whole")
         if self.record is not None:
             extra["record"] = self.record
         if extra:  # after the figures, before the scenario
@@ -261,11 +267,20 @@ class StepRecorder:
         beside each station's ``firing@NAME`` and ``laser_force_N@NAME``.
     decimate_s : float, s
         ``output.decimate_s`` (0: every step).
+    max_rows : int
+        ``output.max_rows``: the memory bound. When the rows kept reach it, every other one is
+        dropped and from then on only every second row the rule keeps is kept (then every
+        fourth, ...): :attr:`stride` says how thin the series became (1: as the rule keeps it).
+        The first and the last step stay in.
     """
 
-    def __init__(self, stations=("station",), decimate_s: float = 0.0):
+    def __init__(self, stations=("station",), decimate_s: float = 0.0,
+                 max_rows: int = 250_000):
         self.stations = list(stations)
         self.rule = SeriesRule(decimate_s)
+        self.max_rows = max(2, int(max_rows))
+        self.stride = 1
+        self._offered = 0  # rows the rule has kept (row i stays in while i % stride == 0)
         self.steps = 0  # steps offered (kept or not)
         self.t_s: list[float] = []
         self.y: list[np.ndarray] = []
@@ -287,19 +302,30 @@ class StepRecorder:
         if decided is not None and decided[1]:
             self._keep(*decided[0])
 
-    def _keep(self, t_ns, y, rows, drag_N, beams):
+    def _keep(self, t_ns, y, rows, drag_N, beams, last: bool = False):
+        if not last:
+            i = self._offered
+            self._offered += 1
+            if i % self.stride:
+                return
         self.t_s.append(t_ns / NS_PER_S)
         self.y.append(y)
         self.rows.append(rows)
         self.drag_N.append(drag_N)
         if beams is not None:
             self.beams.append(beams)
+        if len(self.t_s) >= self.max_rows and not last:
+            # Bounded memory (a run of millions of short steps): halve what is kept, and
+            # keep half as many from here on.
+            for kept in (self.t_s, self.y, self.rows, self.drag_N, self.beams):
+                kept[:] = kept[::2]
+            self.stride *= 2  # the rows kept were those of i % stride == 0: now of 2 stride
 
     def finish(self) -> None:
         """Keep the last step (called by :meth:`columns`; more steps may not follow)."""
         last = self.rule.finish()
         if last is not None:
-            self._keep(*last[0])
+            self._keep(*last[0], last=True)
 
     def columns(self) -> dict:
         """Time series columns (SI in eci, elements in km), one entry per kept step ({} for

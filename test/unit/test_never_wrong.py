@@ -73,3 +73,44 @@ def test_extreme_but_honourable_runs_end_at_the_target(overrides):
     assert ref.deorbited
     if r.deorbit_time_s < 1.0:
         assert ref.deorbit_time_s < 0.05
+
+
+@pytest.mark.parametrize("overrides, culprit", [
+    (["debris.mass_kg=1e-9"], "drag"), (["debris.radius_m=100"], "drag"),
+    (["atmosphere.anchor_density_kg_m3=10"], "drag"),
+    (["laser.coupling_N_per_W=0.01", "laser.intensity_W_m2=1e12"], "laser"),
+])
+def test_the_fixed_policy_refuses_forces_its_steps_cannot_hold(overrides, culprit):
+    """The fixed policy holds each force constant over 10 s (0.5 s near a pass): these went
+    on for 12 h to a 221 km perigee with the state's eccentricity NaN, "not de-orbited",
+    exit 0. Now the step whose held forces change the velocity by more than
+    HELD_DV_FRACTION of the speed stops the run and names the force."""
+    s = load_scenario(DEFAULT, ["integrator.policy=fixed", *overrides])
+    with pytest.raises(StepError, match="no constant-force step this long holds them") as info:
+        engine.simulate(s, record=False)
+    assert info.value.culprit == culprit
+
+
+def test_the_held_force_bound_is_far_from_operating_forces():
+    """The bound stays out of the way of honourable runs: the thesis baseline with the fixed
+    policy, and the same with a 10x stronger laser, de-orbit as before; the largest velocity
+    change of a step there is at least ten times below the bound."""
+    from laser_station.sim import lockstep
+    worst = []
+    check = lockstep.TimeMaster._check_held
+
+    def spy(self, forces_N, total, dt_ns):
+        import numpy as np
+        worst.append(float(np.linalg.norm(total)) / self.propagator.mass_kg * dt_ns * 1e-9
+                     / float(np.linalg.norm(self.y[3:])))
+        check(self, forces_N, total, dt_ns)
+
+    lockstep.TimeMaster._check_held = spy
+    try:
+        for extra in ([], ["laser.intensity_W_m2=5e6"]):
+            r = engine.simulate(load_scenario(DEFAULT, ["integrator.policy=fixed", *extra]),
+                                record=False)
+            assert r.deorbited
+    finally:
+        lockstep.TimeMaster._check_held = check
+    assert max(worst) < lockstep.HELD_DV_FRACTION / 10.0, max(worst)
