@@ -5,7 +5,8 @@ year (``--days``). In one invocation: the reference mode (accuracy), ``simulate`
 ``events`` policy including its outputs (summary, series, plots) and without, and the
 ``fixed`` policy (the stepping before issue 11; ``--skip-fixed`` leaves it out, it takes
 minutes). Targets: events at most 1/10 of fixed's steps, final perigee within 100 m of the
-reference and equal engagements, ``simulate`` with outputs under 10 s.
+reference and equal engagements, ``simulate`` with outputs under 10 s, in this process and
+as a fresh ``laser-station simulate`` command.
 Run: ``.venv/bin/python bench/bench_campaign.py [--days N] [--skip-fixed] [--check]``.
 """
 
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+import subprocess
 import sys
 import tempfile
 import time
@@ -54,7 +56,18 @@ def main(argv=None) -> int:
     print(f"events: {ev.sim_steps} steps, {ev.engagements} engagements, perigee "
           f"{dhp_m:+.1f} m from the reference; simulate {bare_s:.2f} s, with outputs "
           f"{with_out_s:.2f} s (timeseries.csv {csv_mb:.0f} MB)")
-    ok = (ev.engagements == ref.engagements and abs(dhp_m) <= 100.0 and with_out_s < 10.0)
+    # What a user runs: the command line in a fresh process (imports, the compiled kernels
+    # loaded from their cache, the scenario, the run, every output).
+    with tempfile.TemporaryDirectory() as out:
+        cmd = [sys.executable, "-m", "laser_station.cli", "simulate", str(DEFAULT), "--quiet",
+               "--out", out] + [a for kv in sets for a in ("--set", kv)]
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, cwd=ROOT)
+        cli_s = time.perf_counter() - t0
+    print(f"command line: laser-station simulate ... --quiet {cli_s:.2f} s wall (a fresh "
+          f"process, outputs included)")
+    ok = (ev.engagements == ref.engagements and abs(dhp_m) <= 100.0 and with_out_s < 10.0
+          and cli_s < 10.0)
     if not args.skip_fixed:
         t0 = time.perf_counter()
         fx = engine.simulate(load_scenario(DEFAULT, sets + ["integrator.policy=fixed"]),
@@ -66,8 +79,9 @@ def main(argv=None) -> int:
         print(f"steps fixed / events: {fx.sim_steps / ev.sim_steps:.1f}x; wall "
               f"{fixed_s / bare_s:.1f}x")
         ok = ok and ev.sim_steps * 10 <= fx.sim_steps
-    print(f"targets: <= 1/10 of fixed's steps, within 100 m, equal engagements, outputs "
-          f"under 10 s -> {'met' if ok else 'MISSED'}")
+    print(f"targets: <= 1/10 of fixed's steps, within 100 m, equal engagements, simulate "
+          f"with outputs under 10 s (in process and on the command line) -> "
+          f"{'met' if ok else 'MISSED'}")
     return 1 if args.check and not ok else 0
 
 
