@@ -121,6 +121,60 @@ def force_problem(msg: WrenchStamped, expected_ns: int) -> str | None:
     return None
 
 
+def _xyz(v) -> str:
+    return f"({v.x:.9g}, {v.y:.9g}, {v.z:.9g})"
+
+
+def track_values_problem(msg: Odometry) -> str | None:
+    """Why a track's values are refused, or None (a track, or no track: a NaN position).
+
+    The contract (``contract.TRACK``): no track is a NaN in all three components of the line
+    of sight (``pose.pose.position``), whatever the velocity; a track has a finite line of
+    sight (m) and a finite relative velocity (``twist.twist.linear``, m/s), and a line of sight
+    of zero length (the debris at the station) is none a tracker can measure.
+    """
+    p, v = msg.pose.pose.position, msg.twist.twist.linear
+    nan = [math.isnan(c) for c in (p.x, p.y, p.z)]
+    if all(nan):
+        return None
+    if any(nan) or not all(math.isfinite(c) for c in (p.x, p.y, p.z)):
+        return (f"non-finite line of sight pose.pose.position = {_xyz(p)} m (no track is NaN "
+                "in all three)")
+    if not all(math.isfinite(c) for c in (v.x, v.y, v.z)):
+        return (f"non-finite relative velocity twist.twist.linear = {_xyz(v)} m/s with a "
+                f"line of sight {_xyz(p)} m")
+    if p.x == 0.0 and p.y == 0.0 and p.z == 0.0:
+        return ("zero line of sight pose.pose.position = (0, 0, 0) m (the debris at the "
+                "station; no track is NaN)")
+    return None
+
+
+def track_problem(msg: Odometry, expected_ns: int | None) -> str | None:
+    """Why a ``tracker/track`` message is refused, or None: stamp, frame, values.
+
+    Parameters
+    ----------
+    msg : nav_msgs/Odometry
+        The track: line of sight (m) and relative velocity (m/s) in eci.
+    expected_ns : int or None, ns
+        The stamp it must carry (the step's); None: not checked (a consumer that pairs
+        tracks with states by stamp judges the stamp itself, ``sim.lockstep.StampPairing``).
+
+    Returns
+    -------
+    str or None
+        One clause naming the field and its value (for an error line), or None for a valid
+        track or a valid "no track" (NaN position, ``track_values_problem``).
+    """
+    if expected_ns is not None:
+        t_ns = ns_from_time(msg.header.stamp)
+        if t_ns != expected_ns:
+            return f"header.stamp {t_ns} ns, expected the step's stamp {expected_ns} ns"
+    if msg.header.frame_id != FRAME_ECI:
+        return f"header.frame_id {msg.header.frame_id[:40]!r}, expected {FRAME_ECI!r}"
+    return track_values_problem(msg)
+
+
 def beam_msg(t_ns: int, beam: Beam, out: JointState | None = None) -> JointState:
     """A ``laser/beam`` message: the Beam's fields as ``name``/``position`` pairs (SI units in
     the names), stamped t_k (``out``: a message to refill)."""
