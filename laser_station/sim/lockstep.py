@@ -14,6 +14,7 @@ The in-process engine and the ROS nodes use these same objects, so that ``simula
 
 from __future__ import annotations
 
+from collections import deque
 import math
 from typing import Mapping
 
@@ -599,11 +600,24 @@ class StampPairing:
     :meth:`add` returns the pair once both halves of a stamp have arrived, and drops every
     older unpaired half; a stamp already answered is reported by :meth:`answered`, so that a
     resent step gets the same answer again.
+
+    ``reference``: the half whose stamps are the steps' (the state, which the time master
+    sends); :meth:`stray` then finds a half of the other kind that can pair with no step.
+
+    Parameters
+    ----------
+    reference : 0, 1 or None
+        The half that defines the steps (None: no check).
+    keep : int
+        How many of the latest step stamps are remembered (a late answer to a resent step
+        comes within one or two steps).
     """
 
-    def __init__(self):
+    def __init__(self, reference: int | None = None, keep: int = 64):
         self._halves: tuple[dict, dict] = ({}, {})
         self.last_t_ns: int | None = None
+        self.reference = reference
+        self._steps: deque[int] = deque(maxlen=keep)  # the reference's stamps, as they came
 
     def answered(self, t_ns: int) -> bool:
         """``t_ns`` is the last stamp paired (a resend: answer it again)."""
@@ -611,6 +625,8 @@ class StampPairing:
 
     def add(self, which: int, t_ns: int, value):
         """Half ``which`` (0 or 1) of stamp ``t_ns``; the pair (value0, value1) or None."""
+        if which == self.reference and t_ns not in self._steps:
+            self._steps.append(t_ns)
         if self.answered(t_ns):
             return None
         mine, other = self._halves[which], self._halves[1 - which]
@@ -624,3 +640,23 @@ class StampPairing:
                 del half[old]
         self.last_t_ns = t_ns
         return tuple(pair)
+
+    def stray(self) -> tuple[int, int] | None:
+        """(its stamp, the latest step's stamp) of a held half that no step can pair, or None.
+
+        The lockstep has one step in flight: while the latest step is unanswered no later
+        step exists, so a half stamped neither with a step seen nor earlier than every one
+        (an answer to a step before this node's first) is stamped wrong, off by as little as
+        1 ns; one stamped later than an answered step may be the next step's, arrived before
+        its state, and waits for it.
+        """
+        held = self._halves[1 - self.reference] if self.reference is not None else None
+        if not held or not self._steps:
+            return None
+        latest, first = max(self._steps), min(self._steps)
+        for t_ns in held:
+            if t_ns in self._steps or t_ns < first:
+                continue
+            if t_ns < latest or not self.answered(latest):
+                return t_ns, latest
+        return None

@@ -170,6 +170,42 @@ def test_laser_node_pairs_track_and_state_by_stamp_in_either_order(ros):
     assert np.array_equal(convert.force_from_msg(forces[-1])[1], np.zeros(3))
 
 
+@pytest.mark.parametrize("los, frame, dt_ns, cause", [
+    ([np.inf, 0.0, 0.0], "eci", 0, "non-finite line of sight pose.pose.position = (inf, 0, 0) m"),
+    ([np.nan, 1.0, 0.0], "eci", 0, "pose.pose.position = (nan, 1, 0) m"),
+    ([0.0, 0.0, 0.0], "eci", 0, "zero line of sight"),
+    (None, "map", 0, "header.frame_id 'map', expected 'eci'"),
+    (None, "eci", 1, "header.stamp {t1} ns is no debris/state's stamp (the state of the step "
+                     "is stamped {t} ns)"),
+    (None, "eci", -1, "header.stamp {t1} ns is no debris/state's stamp"),
+])
+def test_laser_node_refuses_a_bad_track_naming_the_tracker(ros, los, frame, dt_ns, cause):
+    """The consumer refuses what the contract does not allow, at once, exit status 3, with
+    the topic, its publisher (the probe here), the field and the value; no force goes out."""
+    node = ros.start(LaserNode)
+    tracks_pub, states = ros.pub(contract.TRACK), ros.pub(contract.STATE)
+    forces, diag = ros.listen(contract.LASER_FORCE), ros.listen(contract.DIAGNOSTICS)
+    assert ros.matched(tracks_pub) and ros.matched(states)
+    y = _state_at(T_VISIBLE_S)
+    tr = assembly.make_tracker(S).track(T_VISIBLE_S, y[:3], y[3:])
+    t_ns = round(T_VISIBLE_S * NS_PER_S)
+    # A healthy step first: the refusal is not of the node's first message.
+    states.publish(convert.state_msg(t_ns - NS_PER_S, y))
+    tracks_pub.publish(convert.track_msg(t_ns - NS_PER_S, "s", tr.los_eci_m, tr.v_rel_eci_m_s))
+    assert ros.spin_until(lambda: forces)
+    msg = convert.track_msg(t_ns + dt_ns, "s", tr.los_eci_m if los is None else np.array(los),
+                            tr.v_rel_eci_m_s)
+    msg.header.frame_id = frame
+    states.publish(convert.state_msg(t_ns, y))
+    tracks_pub.publish(msg)
+    assert ros.spin_until(lambda: node.done)
+    assert node.exit_code == EXIT_REFUSED and len(forces) == 1
+    want = cause.format(t=t_ns, t1=t_ns + dt_ns)
+    assert node.error.startswith("refused a message on /tracker/track from /probe: "), node.error
+    assert want in node.error and len(node.error) < 300, node.error
+    assert ros.spin_until(lambda: any(want in st.message for d in diag for st in d.status))
+
+
 def _propagator(ros, **params):
     base = {"force_topics": [contract.LASER_FORCE.name, contract.DRAG_FORCE.name],
             "start_delay_s": 0.0, "resend_s": 0.3, "answer_timeout_s": 1.5}

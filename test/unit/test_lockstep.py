@@ -86,6 +86,55 @@ def test_pairing_pairs_by_stamp_in_either_order_and_drops_older_halves():
     assert all(not half for half in p._halves)  # nothing older is kept
 
 
+_TRACK, _STATE = 0, 1
+S = NS_PER_S
+
+
+def test_a_track_of_no_step_is_a_stray_at_once_in_either_order():
+    """Off by 1 ns either way, arriving before or after the step's state: found as soon as
+    both are held, with the two stamps."""
+    p = StampPairing(reference=_STATE)
+    assert p.add(_STATE, 0, "state0") is None and p.stray() is None
+    assert p.add(_TRACK, 1, "track 1 ns late") is None
+    assert p.stray() == (1, 0)  # the step in flight is unanswered: no later step exists
+    p = StampPairing(reference=_STATE)
+    assert p.add(_TRACK, 10 * S + 1, "track") is None
+    assert p.stray() is None  # no state yet: it may be its step's
+    assert p.add(_STATE, 10 * S, "state") is None
+    assert p.stray() == (10 * S + 1, 10 * S)
+    p = StampPairing(reference=_STATE)
+    assert p.add(_STATE, 0, "s0") is None and p.add(_TRACK, 0, "t0") == ("t0", "s0")
+    assert p.add(_TRACK, 10 * S - 1, "track 1 ns early") is None
+    assert p.stray() is None  # later than the answered step: perhaps the next step's
+    assert p.add(_STATE, 10 * S, "s10") is None
+    assert p.stray() == (10 * S - 1, 10 * S)
+    p = StampPairing(reference=_STATE)
+    for t in (0, 10 * S):
+        assert p.add(_STATE, t, "s") is None and p.add(_TRACK, t, "t") is not None
+    assert p.add(_TRACK, 5 * S, "between two steps") is None
+    assert p.stray() == (5 * S, 10 * S)  # older than the latest step, and no step's
+
+
+def test_healthy_tracks_are_never_strays():
+    """Tracks before their states, resent steps answered twice, late duplicates of an
+    earlier step, a track of a step before the node's first state: none is a stray."""
+    p = StampPairing(reference=_STATE)
+    assert p.add(_TRACK, 3 * S, "older than every state seen") is None
+    for k in range(1, 100):
+        t = 10 * k * S
+        if k % 2:
+            assert p.add(_TRACK, t, "track") is None and p.stray() is None
+            assert p.add(_STATE, t, "state") is not None
+        else:
+            assert p.add(_STATE, t, "state") is None and p.stray() is None
+            assert p.add(_TRACK, t, "track") is not None
+        assert p.stray() is None
+        assert p.add(_STATE, t, "resent") is None and p.add(_TRACK, t, "again") is None
+        assert p.add(_TRACK, t - 10 * S, "a late duplicate") is None
+        assert p.stray() is None
+    assert StampPairing().add(_TRACK, 1, "x") is None and StampPairing().stray() is None
+
+
 # --- Ledger and TimeMaster ---------------------------------------------------------------------
 
 def test_ledger_counts_laser_intervals_passes_and_interpolates_the_crossing():

@@ -10,7 +10,10 @@
 | Parameters | ``laser.*``, ``debris.*``, ``stop.perigee_altitude_km`` | | the scenario keys |
 
 The track and the state of one step are paired by their stamp; the answer goes out when both
-have arrived.
+have arrived. A track the contract refuses (``convert.track_problem``: non-finite, a zero line
+of sight, a frame other than "eci") or stamped with no state's stamp (``StampPairing.stray``:
+off by as little as 1 ns) ends the node at once (exit status 3) with one line naming the topic,
+its publisher, the field and the value: the tracker is named, not this node.
 """
 
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -18,7 +21,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from laser_station.physics import fast
 from laser_station.physics.constants import MU_EARTH_m3_s2
 from laser_station.ros import contract, convert
-from laser_station.ros.nodes.base import ScenarioNode, exit_process, spin_node
+from laser_station.ros.nodes.base import EXIT_REFUSED, ScenarioNode, exit_process, spin_node
 from laser_station.sim import assembly
 from laser_station.sim.lockstep import StampPairing
 from laser_station.sim.roles import Track, range_rate_m_s
@@ -40,17 +43,43 @@ class LaserNode(ScenarioNode):
         self.pulsed = s.laser.model == "pulsed"
         self.beam_pub = self.pub(contract.LASER_BEAM) if self.pulsed else None
         self._beam_msg = None
-        self.pairing = StampPairing()
+        self.pairing = StampPairing(reference=_STATE)
         self._msg = None  # the outgoing message, refilled every step
         self._reported = (-1, -1)
 
     def on_track(self, msg) -> None:
+        if self.done:  # refused already: one error line
+            return
+        problem = convert.track_problem(msg, None)  # the stamp: by the pairing
+        if problem:
+            self._refuse(problem)
+            return
         t_ns, los, vrel = convert.track_from_msg(msg)
-        self._answer(t_ns, self.pairing.add(_TRACK, t_ns, (los, vrel)))
+        pair = self.pairing.add(_TRACK, t_ns, (los, vrel))
+        if not self._stray():
+            self._answer(t_ns, pair)
 
     def on_state(self, msg) -> None:
+        if self.done:
+            return
         t_ns, y = convert.state_from_msg(msg)
-        self._answer(t_ns, self.pairing.add(_STATE, t_ns, y))
+        pair = self.pairing.add(_STATE, t_ns, y)
+        if not self._stray():
+            self._answer(t_ns, pair)
+
+    def _stray(self) -> bool:
+        """A held track no state can pair: refused (True)."""
+        stray = self.pairing.stray()
+        if stray is not None:
+            self._refuse(f"header.stamp {stray[0]} ns is no debris/state's stamp (the state "
+                         f"of the step is stamped {stray[1]} ns); a track carries the stamp of "
+                         "the state it answers")
+        return stray is not None
+
+    def _refuse(self, problem: str) -> None:
+        topic = self.track_sub.topic_name
+        self.fail(f"refused a message on {topic} from {self.publishers_of(topic)}: {problem}",
+                  EXIT_REFUSED)
 
     def _answer(self, t_ns: int, pair) -> None:
         if pair is None:
