@@ -197,7 +197,7 @@ def spec_of(topic: str) -> TopicSpec:
 # Which contract topics each built-in role publishes and subscribes to.
 ROLE_ENDPOINTS = {
     "propagator": {"pub": (CLOCK, STATE, SCENARIO, SUMMARY, DIAGNOSTICS),
-                   "sub": (LASER_FORCE, LASER_BEAM, DRAG_FORCE, RECORDER_ACK)},
+                   "sub": (TRACK, LASER_FORCE, LASER_BEAM, DRAG_FORCE, RECORDER_ACK)},
     "tracker": {"pub": (TRACK, DIAGNOSTICS), "sub": (STATE,)},
     "laser": {"pub": (LASER_FORCE, LASER_BEAM, DIAGNOSTICS), "sub": (TRACK, STATE)},
     "drag": {"pub": (DRAG_FORCE, DIAGNOSTICS), "sub": (STATE,)},

@@ -253,6 +253,28 @@ def test_propagator_node_resends_then_names_the_silent_topic(ros):
     assert node.exit_code == EXIT_FAILED and node.barrier.missing() == ["drag/force"]
 
 
+@pytest.mark.parametrize("track_dt_ns", [None, 1, 0])
+def test_propagator_node_names_the_tracker_a_silent_laser_waits_for(ros, track_dt_ns):
+    """The laser is silent: with no track of the step (none, or one stamped 1 ns off) the
+    timeout names the tracker first, with its last stamp; with the step's track, the laser."""
+    node, laser, drag, states, _ = _propagator(ros)
+    tracks = ros.pub(contract.TRACK)
+    assert ros.spin_until(lambda: states and node.track_subs[0].get_publisher_count() > 0)
+    drag.publish(convert.force_msg(0, np.zeros(3)))
+    if track_dt_ns is not None:
+        tracks.publish(convert.track_msg(track_dt_ns, "s", np.full(3, np.nan), np.full(3, np.nan)))
+    assert ros.spin_until(lambda: node.done, timeout_s=4.0)
+    assert node.exit_code == EXIT_FAILED, node.error
+    head = "no answer to step t = 0.000 s within 1.5 s"
+    if track_dt_ns == 0:
+        assert node.error == f"{head} from: laser/force (publisher: /probe)", node.error
+        return
+    last = "none yet" if track_dt_ns is None else "the last stamped 1 ns"
+    assert node.error == (f"{head}: no track stamped 0 ns on tracker/track (publisher: /probe; "
+                          f"{last}), which laser/force (publisher: /probe) waits for"), \
+        node.error
+
+
 @pytest.mark.parametrize("bad, cause", [
     ((np.array([np.nan, 0.0, 0.0]), "eci"), "non-finite force"),
     ((np.zeros(3), "ecef"), "frame_id 'ecef'"),

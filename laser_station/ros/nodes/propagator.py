@@ -10,6 +10,7 @@
 | Input | each of ``force_topics`` | geometry_msgs/WrenchStamped | one force (N, eci) stamped t_k per topic |
 | Input | each of ``ack_topics`` | std_msgs/Header | the recorder has written step t_k |
 | Input | each of ``beam_topics`` | sensor_msgs/JointState | a pulsed laser's step (its heating, for the target's temperature) |
+| Input | each station's ``tracker/track`` | nav_msgs/Odometry | observed, not awaited: only its stamp, to name a silent tracker |
 | Parameters | the scenario; ``force_topics``, ``laser_force_topics``, ``beam_topics``, ``ack_topics``, ``peer_topics``, ``answer_timeout_s``, ``resend_s``, ``first_resend_s``, ``start_timeout_s``, ``start_delay_s`` | | |
 
 Each step: publish /clock and the state at t_k, wait for one message stamped t_k on every force
@@ -19,12 +20,15 @@ in-process engine uses; ``sim.lockstep.StepBarrier`` keeps the step's answers an
 resends and timeouts). The propagator runs on wall time (never ``use_sim_time``): its watchdog
 resends a step that got no complete answer within ``resend_s`` (the first step within
 ``first_resend_s``: a message lost while the endpoints still match at start-up) and fails,
-naming the silent topics and their publishers, after ``answer_timeout_s``.
+naming the silent topics and their publishers, after ``answer_timeout_s``. A laser waits for
+its station's track: when a laser topic is silent and no track stamped t_k came on that
+station's ``tracker/track`` either, the tracker is named first (the laser is not to blame).
 """
 
 from __future__ import annotations
 
 import math
+import struct
 import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -38,6 +42,8 @@ from laser_station.ros import contract, convert
 from laser_station.ros.nodes.base import EXIT_REFUSED, ScenarioNode, exit_process, spin_node
 from laser_station.sim import assembly
 from laser_station.sim.lockstep import StepBarrier, StepError, TimeMaster
+
+_STAMP = struct.Struct("<iI")
 
 
 class PropagatorNode(ScenarioNode):
@@ -93,6 +99,14 @@ class PropagatorNode(ScenarioNode):
                          for t in self.ack_topics]
         self.beam_subs = [self.sub(contract.LASER_BEAM, self._beam_cb(t), topic=t)
                           for t in self.beam_topics if t]
+        # Each station's track, by the laser topic that waits for it: observed raw (the stamp
+        # only, no deserialisation), never awaited, so that a timeout names a silent tracker.
+        self.track_of = {laser: track for laser, track in zip(contract.laser_topics(s),
+                                                               contract.track_topics(s))
+                         if laser in self.force_topics}
+        self.track_ns: dict[str, int | None] = dict.fromkeys(self.track_of.values())
+        self.track_subs = [self.sub(contract.TRACK, self._track_cb(t), topic=t, raw=True)
+                           for t in self.track_of.values()]
         self.clock_pub = self.pub(contract.CLOCK)
         self.state_pub = self.pub(contract.STATE)
         self.scenario_pub = self.pub(contract.SCENARIO)
@@ -155,16 +169,34 @@ class PropagatorNode(ScenarioNode):
         self._status()  # a heartbeat also while a step waits for its answers (throttled)
         decision = self.barrier.poll(now)
         if decision == "timeout":
-            who = "; ".join(f"{t} (publisher: {self.publishers_of(t)})"
-                            for t in self.barrier.missing())
-            self.fail(f"no answer to step t = {self.tm.t_s:.3f} s within "
-                      f"{self.barrier.timeout_s:g} s from: {who}")
+            self.fail(self._timeout_message())
         elif decision == "resend":
             if self.barrier.opened > 1:  # the first step's are counted in "first step answered"
                 self.get_logger().warning(f"resending step t = {self.tm.t_s:.3f} s: no answer "
                                           f"yet on {', '.join(self.barrier.missing())}")
             self.barrier.resent(now)
             self._publish_state()
+
+    def _timeout_message(self) -> str:
+        """The step's silent topics and their publishers; a laser whose station's track of the
+        step never came is waiting for its tracker: the tracker first, with its last stamp."""
+        t_ns = self.tm.t_ns
+        head = f"no answer to step t = {self.tm.t_s:.3f} s within {self.barrier.timeout_s:g} s"
+        missing = self.barrier.missing()
+        blocked = [t for t in missing if t in self.track_of
+                   and self.track_ns[self.track_of[t]] != t_ns]
+        rest = "; ".join(f"{t} (publisher: {self.publishers_of(t)})"
+                         for t in missing if t not in blocked)
+        if not blocked:
+            return f"{head} from: {rest}"
+        why = []
+        for laser in blocked:
+            track, last = self.track_of[laser], self.track_ns[self.track_of[laser]]
+            why.append(f"no track stamped {t_ns} ns on {track} (publisher: "
+                       f"{self.publishers_of(track)}; "
+                       + ("none yet" if last is None else f"the last stamped {last} ns")
+                       + f"), which {laser} (publisher: {self.publishers_of(laser)}) waits for")
+        return f"{head}: " + "; ".join(why) + (f"; missing too: {rest}" if rest else "")
 
     # --- the lockstep --------------------------------------------------------------------------
 
@@ -203,6 +235,13 @@ class PropagatorNode(ScenarioNode):
                 return
             if self.barrier.offer_data(topic, t_ns, beam):
                 self._try_advance()
+        return cb
+
+    def _track_cb(self, topic):
+        def cb(data):
+            # CDR: the 4-byte encapsulation, then header.stamp (int32 sec, uint32 nanosec).
+            sec, nanosec = _STAMP.unpack_from(data, 4)
+            self.track_ns[topic] = sec * convert.NS_PER_S + nanosec
         return cb
 
     def _ack_cb(self, topic):
