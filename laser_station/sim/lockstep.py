@@ -644,18 +644,21 @@ class StampPairing:
     def stray(self) -> tuple[int, int] | None:
         """(its stamp, the latest step's stamp) of a held half that no step can pair, or None.
 
-        The lockstep has one step in flight: while the latest step is unanswered no later
-        step exists, so a half stamped neither with a step seen nor earlier than every one
-        (an answer to a step before this node's first) is stamped wrong, off by as little as
-        1 ns; one stamped later than an answered step may be the next step's, arrived before
-        its state, and waits for it.
+        The lockstep has one step in flight, and the time master moves on only once this
+        node has answered: so this node sees every step's state, and while the latest step is
+        unanswered no later step exists. A half stamped with no step seen and earlier than the
+        latest step, or later than it while it is unanswered, is stamped wrong (off by as
+        little as 1 ns); one later than an answered step may be the next step's, arrived
+        before its state, and waits for it. Older than the ``keep`` steps remembered: not
+        judged.
         """
         held = self._halves[1 - self.reference] if self.reference is not None else None
         if not held or not self._steps:
             return None
         latest, first = max(self._steps), min(self._steps)
+        full = len(self._steps) == self._steps.maxlen
         for t_ns in held:
-            if t_ns in self._steps or t_ns < first:
+            if t_ns in self._steps or (full and t_ns < first):
                 continue
             if t_ns < latest or not self.answered(latest):
                 return t_ns, latest

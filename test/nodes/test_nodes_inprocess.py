@@ -153,9 +153,9 @@ def test_laser_node_pairs_track_and_state_by_stamp_in_either_order(ros):
     y = _state_at(T_VISIBLE_S)
     tr = tracker.track(T_VISIBLE_S, y[:3], y[3:])
     assert tr.visible and tr.range_rate_m_s < 0.0  # approaching: the policy fires
-    # The state first, then a track of an older step (ignored), then the step's track.
+    # The state first, then the step's track (a track of no state's stamp is refused:
+    # test_laser_node_refuses_a_bad_track_naming_the_tracker).
     states.publish(convert.state_msg(t_ns, y))
-    tracks_pub.publish(convert.track_msg(t_ns - NS_PER_S, "s", tr.los_eci_m, tr.v_rel_eci_m_s))
     assert not ros.spin_until(lambda: forces, timeout_s=0.5)  # nothing paired yet
     tracks_pub.publish(convert.track_msg(t_ns, "s", tr.los_eci_m, tr.v_rel_eci_m_s))
     assert ros.spin_until(lambda: forces)

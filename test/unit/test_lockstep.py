@@ -113,13 +113,26 @@ def test_a_track_of_no_step_is_a_stray_at_once_in_either_order():
         assert p.add(_STATE, t, "s") is None and p.add(_TRACK, t, "t") is not None
     assert p.add(_TRACK, 5 * S, "between two steps") is None
     assert p.stray() == (5 * S, 10 * S)  # older than the latest step, and no step's
+    p = StampPairing(reference=_STATE)
+    assert p.add(_TRACK, -1, "1 ns before the first step") is None and p.stray() is None
+    assert p.add(_STATE, 0, "s0") is None
+    assert p.stray() == (-1, 0)  # this node sees every step: -1 ns is none of them
+
+
+def test_a_track_older_than_the_steps_remembered_is_not_judged():
+    p = StampPairing(reference=_STATE, keep=4)
+    for t in range(1, 7):
+        assert p.add(_STATE, t * S, "s") is None and p.add(_TRACK, t * S, "t") is not None
+    assert p.add(_TRACK, 2 * S + 1, "older than the 4 steps remembered") is None
+    assert p.stray() is None
+    assert p.add(_TRACK, 4 * S + 1, "within them") is None
+    assert p.stray() == (4 * S + 1, 6 * S)
 
 
 def test_healthy_tracks_are_never_strays():
     """Tracks before their states, resent steps answered twice, late duplicates of an
-    earlier step, a track of a step before the node's first state: none is a stray."""
+    earlier step (past the steps remembered too): none is a stray."""
     p = StampPairing(reference=_STATE)
-    assert p.add(_TRACK, 3 * S, "older than every state seen") is None
     for k in range(1, 100):
         t = 10 * k * S
         if k % 2:
@@ -130,8 +143,11 @@ def test_healthy_tracks_are_never_strays():
             assert p.add(_TRACK, t, "track") is not None
         assert p.stray() is None
         assert p.add(_STATE, t, "resent") is None and p.add(_TRACK, t, "again") is None
-        assert p.add(_TRACK, t - 10 * S, "a late duplicate") is None
+        if k > 1:
+            assert p.add(_TRACK, t - 10 * S, "a late duplicate") is None
         assert p.stray() is None
+    assert p.add(_TRACK, 10 * S, "a duplicate of step 1, 98 steps late") is None
+    assert p.stray() is None
     assert StampPairing().add(_TRACK, 1, "x") is None and StampPairing().stray() is None
 
 
