@@ -7,7 +7,9 @@ against ``docs/topics.md``:
 
 - tracker: states in, ``tracker/track`` (nav_msgs/Odometry) out: a NaN position below epsilon,
   a finite line of sight near the geometry above it (tolerance ``LOS_TOLERANCE_m``), the
-  station id as ``child_frame_id``;
+  station id as ``child_frame_id``; every track valid as ``convert.track_problem`` judges it
+  (what the laser node refuses in a run); a NaN position is a miss allowed at any step, but
+  not at every step well above epsilon (a tracker that never tracks);
 - laser: states and tracks (NaN tracks included) in, ``laser/force`` out: finite, zero without
   a track;
 - drag: states in, ``drag/force`` out; any other ROLE is an extra force node: states in,
@@ -144,6 +146,9 @@ class Checker:
                                                  self._on_answer, self.out.qos)
         self.answers: list = []
         self.violations: list[str] = []
+        # Stamps of the steps well above epsilon that got a track, and that got none (NaN).
+        self.tracked: set[int] = set()
+        self.misses: set[int] = set()
 
     def _on_answer(self, msg) -> None:
         self.answers.append(msg)
@@ -231,18 +236,21 @@ class Checker:
                 self._check_force(where, step, m, nan_track)
 
     def _check_track(self, where: str, step: Step, m) -> None:
-        p, v = m.pose.pose.position, m.twist.twist.linear
-        nan = any(math.isnan(c) for c in (p.x, p.y, p.z))
+        p = m.pose.pose.position
+        nan = math.isnan(p.x)  # in all three, once track_values_problem has passed it
         if m.child_frame_id != self.s.station.name:
             self.violation(f"{where}: child_frame_id {m.child_frame_id!r}, expected the station "
                            f"id {self.s.station.name!r}")
-        if nan:
-            return  # no track: required below epsilon, allowed above it (a miss, a lost track)
-        if not _finite(p.x, p.y, p.z, v.x, v.y, v.z):
-            self.violation(f"{where}: a track with non-finite values (position ({p.x}, {p.y}, "
-                           f"{p.z}), velocity ({v.x}, {v.y}, {v.z})); no track is a NaN "
-                           "position")
+        problem = convert.track_values_problem(m)  # what the laser node refuses in a run
+        if problem:
+            self.violation(f"{where}: {problem}")
             return
+        if nan:
+            if step.visible:
+                self.misses.add(step.t_ns)
+            return  # no track: required below epsilon, allowed above it (a miss, a lost track)
+        if step.visible:
+            self.tracked.add(step.t_ns)
         if step.visible is False:
             self.violation(f"{where}: a track below epsilon; expected a NaN position (no track)")
             return
@@ -282,6 +290,11 @@ class Checker:
                 if again and not _same(answers[0], again[0]):
                     self.violation(f"{self.out.name}, {resent.label}: a different answer; the "
                                    "resend rule asks for the same message")
+        if self.role == "tracker" and self.misses and not self.tracked:
+            self.violation(f"{self.out.name}: a non-finite (NaN) line of sight at every one "
+                           f"of the {len(self.misses)} steps well above epsilon (elevation at "
+                           f"least epsilon + {math.degrees(VISIBLE_MARGIN_rad):g} deg): a "
+                           "tracker that never tracks; NaN is for a miss or a lost track")
 
     def close(self) -> None:
         self._private.close()

@@ -11,7 +11,7 @@ pytestmark = pytest.mark.e2e
 
 ROOT = Path(__file__).resolve().parents[2]
 PY = sys.executable
-_BASE = 70 + os.getpid() % 25  # apart from test_graph.py's ids
+_BASE = 70 + os.getpid() % 17  # apart from test_graph.py's ids; with the offsets, <= 101
 EXAMPLES = {
     "tracker": f"{PY} {ROOT}/examples/noisy_tracker/noisy_tracker.py --ros-args --params-file "
                "{params}",
@@ -21,6 +21,7 @@ EXAMPLES = {
            "{params}",
 }
 BAD = f"{PY} {ROOT}/test/e2e/bad_force_node.py"
+BAD_TRACKER = f"{PY} {ROOT}/test/e2e/bad_tracker_node.py"
 
 
 # The Phipps example is the core pulsed laser with another coupling law: it needs pulsed.
@@ -52,6 +53,20 @@ def test_broken_node_does_not_conform(mode, fragment, offset):
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert fragment in proc.stdout and "violation: drag/force" in proc.stdout, proc.stdout
     assert "contract violation(s)" in proc.stdout.splitlines()[-1]
+
+
+@pytest.mark.parametrize("mode, fragment, offset", [
+    ("nan", "a non-finite (NaN) line of sight at every one of the 8 steps well above epsilon",
+     12),
+    ("inf", "non-finite line of sight pose.pose.position = (inf, 0, 0) m", 13),
+    ("frame", "frame_id 'map', expected 'eci'", 14)])
+def test_broken_tracker_does_not_conform(mode, fragment, offset):
+    """Always NaN (no track even at culmination), an infinite line of sight, frame "map"."""
+    proc = check_node("tracker", f"{BAD_TRACKER} {mode}", offset)
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert fragment in proc.stdout and "violation: tracker/track" in proc.stdout, proc.stdout
+    assert "tracker: " in proc.stdout.splitlines()[-1] and "contract violation(s)" in \
+        proc.stdout.splitlines()[-1]
 
 
 def test_silent_node_misses_steps():

@@ -1,0 +1,52 @@
+"""A tracker for the tests, written as a user would, from messages only: it breaks the contract.
+
+argv[1]: inf (a line of sight (inf, 0, 0) m), nan (no track at every step, above epsilon too),
+frame (no track, in frame "map"), late (no track stamped 1 ns after the state), early (1 ns
+before it). The node is named bad_tracker, so an error that names it names the culprit; its
+child_frame_id is the default scenario's station.
+"""
+
+import sys
+
+from nav_msgs.msg import Odometry
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+NS_PER_S = 1_000_000_000
+
+
+class BadTracker(Node):
+    def __init__(self, mode):
+        super().__init__("bad_tracker")
+        self.mode = mode
+        self.pub = self.create_publisher(Odometry, "tracker/track", 10)
+        self.sub = self.create_subscription(Odometry, "debris/state", self.on_state, 10)
+
+    def on_state(self, msg):
+        out = Odometry()
+        t_ns = msg.header.stamp.sec * NS_PER_S + msg.header.stamp.nanosec
+        t_ns += {"late": 1, "early": -1}.get(self.mode, 0)
+        out.header.stamp.sec, out.header.stamp.nanosec = divmod(t_ns, NS_PER_S)
+        out.header.frame_id = "map" if self.mode == "frame" else "eci"
+        out.child_frame_id = "thesis_station"  # the default scenario's station
+        out.pose.pose.orientation.w = 1.0
+        nan = float("nan")
+        p, v = out.pose.pose.position, out.twist.twist.linear
+        p.x, p.y, p.z = (float("inf"), 0.0, 0.0) if self.mode == "inf" else (nan, nan, nan)
+        v.x = v.y = v.z = 0.0 if self.mode == "inf" else nan
+        self.pub.publish(out)
+
+
+def main():
+    rclpy.init(args=sys.argv)
+    args = rclpy.utilities.remove_ros_args(sys.argv)
+    node = BadTracker(args[1] if len(args) > 1 else "nan")
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+
+
+if __name__ == "__main__":
+    main()
