@@ -1,6 +1,7 @@
 """Faults that must not lose a recording (issue 13; docs/reliability.md): a bag cut short is
 read up to its cut and says so, a killed recorder leaves a readable bag and a summary, a
-damaged file is one line, never a traceback."""
+damaged file is one line, never a traceback; a tracker that breaks the contract, or stops, is
+named in the run's one error line, not the laser that waits for it."""
 
 import json
 import os
@@ -24,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[2]
 DEFAULT = ROOT / "config" / "default.yaml"
 SHORT = ["laser.coupling_N_per_W=1e-4", "stop.max_duration_s=7200"]
 LONG = ["laser.coupling_N_per_W=0", "stop.max_duration_s=400000", "integrator.max_step_s=1"]
-_BASE = 60 + os.getpid() % 30
+_BASE = 60 + os.getpid() % 25  # with the offsets (up to 15), <= 101
 
 
 def _wait_stepping(proc, log: Path, timeout_s: float = 60.0) -> None:
@@ -209,3 +210,79 @@ def test_a_reused_out_folder_is_refused_and_the_earlier_run_kept(whole):
     lines = res.stderr.strip().splitlines()
     assert res.returncode == 2 and len(lines) == 1 and "holds an earlier run" in lines[0], lines
     assert (whole.out_dir / "summary.json").read_bytes() == before
+
+
+# --- a tracker that breaks the contract, or stops -------------------------------------------
+
+BAD_TRACKER = f"{sys.executable} {ROOT / 'test' / 'e2e' / 'bad_tracker_node.py'}"
+SMALL = ["--set", "stop.max_duration_s=600"]  # the first pass is at about 560 s
+
+
+def _error_line(err: str) -> str:
+    """The run's one error line (a warning about the partial figures may follow it)."""
+    lines = [x for x in err.splitlines() if x.startswith("laser-station: error: ")]
+    assert len(lines) == 1 and len(lines[0]) <= 300 and "Traceback" not in err, err
+    return lines[0]
+
+
+@pytest.mark.parametrize("mode, problem, offset", [
+    ("inf", "non-finite line of sight pose.pose.position = (inf, 0, 0) m", 10),
+    ("frame", "header.frame_id 'map', expected 'eci'", 11),
+    ("late", "header.stamp 1 ns is no debris/state's stamp (the step's state is stamped 0 ns): "
+             "copy the state's stamp", 12),
+    ("early", "header.stamp -1 ns is no debris/state's stamp (the step's state is stamped 0 "
+              "ns)", 13),
+])
+def test_a_bad_track_stops_the_run_at_once_naming_the_tracker(tmp_path, cli, mode, problem,
+                                                               offset):
+    """The laser node refuses the first bad track (exit 3): the run's error line names the
+    topic, the tracker, the field and the value; the propagator never times out on /laser."""
+    out = tmp_path / mode
+    proc = cli("run", str(DEFAULT), *SMALL, "--replace", f"tracker={BAD_TRACKER} {mode}",
+               "--out", str(out), "--domain-id", str(_BASE + offset), "--quiet")
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == orchestrator.EXIT_FAILED, err
+    line = _error_line(err)
+    assert line.startswith("laser-station: error: node laser exited with status 3 during the "
+                           "run: "), line
+    assert f"refused a message on /tracker/track from /bad_tracker: {problem}" in line, line
+    assert "no answer to step" not in (out / "logs" / "propagator.log").read_text()
+
+
+def test_a_stopped_tracker_is_named_not_the_laser(tmp_path, cli):
+    """SIGSTOP: the tracker is alive but silent; the laser waits for its track. The
+    propagator's timeout names the tracker first, with the stamp it never sent."""
+    out = tmp_path / "stopped"
+    proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out", str(out),
+               "--domain-id", str(_BASE + 14), "--quiet")
+    _wait_stepping(proc, out / "logs" / "propagator.log")
+    time.sleep(1.0)
+    pids = json.loads((out / "pids.json").read_text())
+    os.kill(pids["tracker"], signal.SIGSTOP)
+    t0 = time.monotonic()
+    try:
+        _, err = proc.communicate(timeout=60)
+    finally:
+        try:
+            os.kill(pids["tracker"], signal.SIGCONT)
+        except ProcessLookupError:
+            pass
+    assert time.monotonic() - t0 < 20.0
+    assert proc.returncode == orchestrator.EXIT_FAILED, err
+    line = _error_line(err)
+    assert "node propagator exited with status 1" in line, line
+    assert "s within 5 s: no track stamped " in line, line
+    assert " ns on tracker/track (publisher: /tracker; the last stamped " in line, line
+    assert "which laser/force (publisher: /laser) waits for" in line, line
+
+
+def test_a_slow_but_healthy_tracker_fails_nothing(tmp_path):
+    """A tracker 3.5 s late with one step (resent meanwhile, within answer_timeout_s): the run
+    ends normally, nobody blamed."""
+    s = load_scenario(DEFAULT, ["stop.max_duration_s=600"])
+    res = orchestrator.run(s, tmp_path / "slow", domain_id=_BASE + 15, record=False,
+                           replace={"tracker": f"{BAD_TRACKER} slow"})
+    assert res.exit_code == 0, res.error
+    assert res.result.sim_steps > 3 and not res.result.interrupted
+    log = (res.out_dir / "logs" / "propagator.log").read_text()
+    assert "resending step" in log  # it was slow

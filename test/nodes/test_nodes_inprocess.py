@@ -175,8 +175,8 @@ def test_laser_node_pairs_track_and_state_by_stamp_in_either_order(ros):
     ([np.nan, 1.0, 0.0], "eci", 0, "pose.pose.position = (nan, 1, 0) m"),
     ([0.0, 0.0, 0.0], "eci", 0, "zero line of sight"),
     (None, "map", 0, "header.frame_id 'map', expected 'eci'"),
-    (None, "eci", 1, "header.stamp {t1} ns is no debris/state's stamp (the state of the step "
-                     "is stamped {t} ns)"),
+    (None, "eci", 1, "header.stamp {t1} ns is no debris/state's stamp (the step's state is "
+                     "stamped {t} ns): copy the state's stamp"),
     (None, "eci", -1, "header.stamp {t1} ns is no debris/state's stamp"),
 ])
 def test_laser_node_refuses_a_bad_track_naming_the_tracker(ros, los, frame, dt_ns, cause):

@@ -25,6 +25,9 @@ import yaml
 from laser_station.ros import contract
 from laser_station.scenario import NULL_WITH_CATALOG, SECTIONS, Scenario, build_scenario
 
+#: What the graph says for a publisher whose node it does not know by name yet.
+UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
+
 # Exit status of a node process: 0 finished, 1 failed, 3 refused a peer's message.
 EXIT_OK, EXIT_FAILED, EXIT_REFUSED = 0, 1, 3
 
@@ -206,10 +209,21 @@ class ScenarioNode(Node):
             n += self.bus.local_subscribers(self.resolve_topic_name(topic_name))
         return n
 
-    def publishers_of(self, topic: str) -> str:
-        """Names of the nodes publishing ``topic`` (for error messages)."""
-        names = sorted({f"{i.node_namespace.rstrip('/')}/{i.node_name}"
-                        for i in self.get_publishers_info_by_topic(topic)})
+    def publishers_of(self, topic: str, wait_s: float = 0.0) -> str:
+        """Names of the nodes publishing ``topic`` (for error messages).
+
+        The graph learns a publisher's endpoint and its node's name apart (discovery): a
+        message can arrive before its sender is known by name. ``wait_s`` (s, wall time) waits
+        that long at most for every name (the graph is kept by the middleware's own thread,
+        so it fills in while this callback waits); then what is known.
+        """
+        end = time.monotonic() + wait_s
+        while True:
+            infos = self.get_publishers_info_by_topic(topic)
+            if all(i.node_name != UNKNOWN_NODE for i in infos) or time.monotonic() >= end:
+                break
+            time.sleep(0.02)
+        names = sorted({f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos})
         return ", ".join(names) if names else "no publisher"
 
     def on_shutdown(self) -> None:

@@ -71,15 +71,16 @@ class LaserNode(ScenarioNode):
         """A held track no state can pair: refused (True)."""
         stray = self.pairing.stray()
         if stray is not None:
-            self._refuse(f"header.stamp {stray[0]} ns is no debris/state's stamp (the state "
-                         f"of the step is stamped {stray[1]} ns); a track carries the stamp of "
-                         "the state it answers")
+            self._refuse(f"header.stamp {stray[0]} ns is no debris/state's stamp (the "
+                         f"step's state is stamped {stray[1]} ns): copy the state's stamp")
         return stray is not None
 
     def _refuse(self, problem: str) -> None:
         topic = self.track_sub.topic_name
-        self.fail(f"refused a message on {topic} from {self.publishers_of(topic)}: {problem}",
-                  EXIT_REFUSED)
+        # The first track may come before the tracker is known by name: wait for it (this
+        # node ends anyway).
+        self.fail(f"refused a message on {topic} from {self.publishers_of(topic, 2.0)}: "
+                  f"{problem}", EXIT_REFUSED)
 
     def _answer(self, t_ns: int, pair) -> None:
         if pair is None:

@@ -39,7 +39,13 @@ from std_msgs.msg import String
 import yaml
 
 from laser_station.ros import contract, convert
-from laser_station.ros.nodes.base import EXIT_REFUSED, ScenarioNode, exit_process, spin_node
+from laser_station.ros.nodes.base import (
+    EXIT_REFUSED,
+    UNKNOWN_NODE,
+    ScenarioNode,
+    exit_process,
+    spin_node,
+)
 from laser_station.sim import assembly
 from laser_station.sim.lockstep import StepBarrier, StepError, TimeMaster
 
@@ -138,7 +144,7 @@ class PropagatorNode(ScenarioNode):
 
     def _known_publisher(self, topic: str) -> bool:
         infos = self.get_publishers_info_by_topic(self.resolve_topic_name(topic))
-        return bool(infos) and all(i.node_name != "_NODE_NAME_UNKNOWN_" for i in infos)
+        return bool(infos) and all(i.node_name != UNKNOWN_NODE for i in infos)
 
     def on_watchdog(self) -> None:
         if self.done:
