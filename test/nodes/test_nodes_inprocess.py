@@ -153,9 +153,9 @@ def test_laser_node_pairs_track_and_state_by_stamp_in_either_order(ros):
     y = _state_at(T_VISIBLE_S)
     tr = tracker.track(T_VISIBLE_S, y[:3], y[3:])
     assert tr.visible and tr.range_rate_m_s < 0.0  # approaching: the policy fires
-    # The state first, then a track of an older step (ignored), then the step's track.
+    # The state first, then the step's track (a track of no state's stamp is refused:
+    # test_laser_node_refuses_a_bad_track_naming_the_tracker).
     states.publish(convert.state_msg(t_ns, y))
-    tracks_pub.publish(convert.track_msg(t_ns - NS_PER_S, "s", tr.los_eci_m, tr.v_rel_eci_m_s))
     assert not ros.spin_until(lambda: forces, timeout_s=0.5)  # nothing paired yet
     tracks_pub.publish(convert.track_msg(t_ns, "s", tr.los_eci_m, tr.v_rel_eci_m_s))
     assert ros.spin_until(lambda: forces)
@@ -168,6 +168,42 @@ def test_laser_node_pairs_track_and_state_by_stamp_in_either_order(ros):
     states.publish(convert.state_msg(t_ns + NS_PER_S, y))
     assert ros.spin_until(lambda: len(forces) == 2)
     assert np.array_equal(convert.force_from_msg(forces[-1])[1], np.zeros(3))
+
+
+@pytest.mark.parametrize("los, frame, dt_ns, cause", [
+    ([np.inf, 0.0, 0.0], "eci", 0, "non-finite line of sight pose.pose.position = (inf, 0, 0) m"),
+    ([np.nan, 1.0, 0.0], "eci", 0, "pose.pose.position = (nan, 1, 0) m"),
+    ([0.0, 0.0, 0.0], "eci", 0, "zero line of sight"),
+    (None, "map", 0, "header.frame_id 'map', expected 'eci'"),
+    (None, "eci", 1, "header.stamp {t1} ns is no debris/state's stamp (the step's state is "
+                     "stamped {t} ns): copy the state's stamp"),
+    (None, "eci", -1, "header.stamp {t1} ns is no debris/state's stamp"),
+])
+def test_laser_node_refuses_a_bad_track_naming_the_tracker(ros, los, frame, dt_ns, cause):
+    """The consumer refuses what the contract does not allow, at once, exit status 3, with
+    the topic, its publisher (the probe here), the field and the value; no force goes out."""
+    node = ros.start(LaserNode)
+    tracks_pub, states = ros.pub(contract.TRACK), ros.pub(contract.STATE)
+    forces, diag = ros.listen(contract.LASER_FORCE), ros.listen(contract.DIAGNOSTICS)
+    assert ros.matched(tracks_pub) and ros.matched(states)
+    y = _state_at(T_VISIBLE_S)
+    tr = assembly.make_tracker(S).track(T_VISIBLE_S, y[:3], y[3:])
+    t_ns = round(T_VISIBLE_S * NS_PER_S)
+    # A healthy step first: the refusal is not of the node's first message.
+    states.publish(convert.state_msg(t_ns - NS_PER_S, y))
+    tracks_pub.publish(convert.track_msg(t_ns - NS_PER_S, "s", tr.los_eci_m, tr.v_rel_eci_m_s))
+    assert ros.spin_until(lambda: forces)
+    msg = convert.track_msg(t_ns + dt_ns, "s", tr.los_eci_m if los is None else np.array(los),
+                            tr.v_rel_eci_m_s)
+    msg.header.frame_id = frame
+    states.publish(convert.state_msg(t_ns, y))
+    tracks_pub.publish(msg)
+    assert ros.spin_until(lambda: node.done)
+    assert node.exit_code == EXIT_REFUSED and len(forces) == 1
+    want = cause.format(t=t_ns, t1=t_ns + dt_ns)
+    assert node.error.startswith("refused a message on /tracker/track from /probe: "), node.error
+    assert want in node.error and len(node.error) < 300, node.error
+    assert ros.spin_until(lambda: any(want in st.message for d in diag for st in d.status))
 
 
 def _propagator(ros, **params):
@@ -215,6 +251,28 @@ def test_propagator_node_resends_then_names_the_silent_topic(ros):
     assert all(convert.state_from_msg(m)[0] == 0 for m in states)
     assert ros.spin_until(lambda: node.done, timeout_s=3.0)
     assert node.exit_code == EXIT_FAILED and node.barrier.missing() == ["drag/force"]
+
+
+@pytest.mark.parametrize("track_dt_ns", [None, 1, 0])
+def test_propagator_node_names_the_tracker_a_silent_laser_waits_for(ros, track_dt_ns):
+    """The laser is silent: with no track of the step (none, or one stamped 1 ns off) the
+    timeout names the tracker first, with its last stamp; with the step's track, the laser."""
+    node, laser, drag, states, _ = _propagator(ros)
+    tracks = ros.pub(contract.TRACK)
+    assert ros.spin_until(lambda: states and node.track_subs[0].get_publisher_count() > 0)
+    drag.publish(convert.force_msg(0, np.zeros(3)))
+    if track_dt_ns is not None:
+        tracks.publish(convert.track_msg(track_dt_ns, "s", np.full(3, np.nan), np.full(3, np.nan)))
+    assert ros.spin_until(lambda: node.done, timeout_s=4.0)
+    assert node.exit_code == EXIT_FAILED, node.error
+    head = "no answer to step t = 0.000 s within 1.5 s"
+    if track_dt_ns == 0:
+        assert node.error == f"{head} from: laser/force (publisher: /probe)", node.error
+        return
+    last = "none yet" if track_dt_ns is None else "the last stamped 1 ns"
+    assert node.error == (f"{head}: no track stamped 0 ns on tracker/track (publisher: /probe; "
+                          f"{last}), which laser/force (publisher: /probe) waits for"), \
+        node.error
 
 
 @pytest.mark.parametrize("bad, cause", [
