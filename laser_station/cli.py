@@ -413,13 +413,20 @@ def _run(args) -> int:
         orchestrator.check_out_dir(out_dir)
     except orchestrator.RunError as exc:
         raise ScenarioError(str(exc)) from None
-    with PerigeeProgress(scenario, enabled=not args.quiet) as bar:
-        res = orchestrator.run(scenario, out_dir, domain_id=args.domain_id,
-                               record=not args.no_record, storage=args.storage,
-                               replace=replace, external=args.external,
-                               extra_force_topics=extra, record_mode=args.record,
-                               composed=args.composed, viz=not args.no_viz,
-                               progress=lambda t, hp_km, n: bar.update(t, hp_km * 1e3, n))
+    try:
+        with PerigeeProgress(scenario, enabled=not args.quiet) as bar:
+            res = orchestrator.run(scenario, out_dir, domain_id=args.domain_id,
+                                   record=not args.no_record, storage=args.storage,
+                                   replace=replace, external=args.external,
+                                   extra_force_topics=extra, record_mode=args.record,
+                                   composed=args.composed, viz=not args.no_viz,
+                                   progress=lambda t, hp_km, n: bar.update(t, hp_km * 1e3, n))
+    except orchestrator.DomainTakenError as exc:  # refused before anything started
+        _error(exc)
+        return EXIT_USAGE
+    except orchestrator.RunError as exc:  # no free id, a lock folder not ours
+        _error(exc)
+        return EXIT_FAILED
     if res.error:
         _error(res.error)
     if res.result is not None and not args.quiet:

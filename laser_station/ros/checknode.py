@@ -366,7 +366,7 @@ def main(role: str, command: str | None, s: Scenario, domain_id: int | None,
     try:
         violations = check(role, command, s, domain_id=domain_id, timeout_s=timeout_s,
                            log=lambda text: print(text, file=sys.stderr))
-    except ValueError as exc:
+    except (ValueError, orchestrator.DomainTakenError) as exc:
         print(f"laser-station: error: {exc}", file=sys.stderr)
         return 2
     except orchestrator.RunError as exc:  # a command that cannot start, an unclosed quote

@@ -209,3 +209,29 @@ def test_a_reused_out_folder_is_refused_and_the_earlier_run_kept(whole):
     lines = res.stderr.strip().splitlines()
     assert res.returncode == 2 and len(lines) == 1 and "holds an earlier run" in lines[0], lines
     assert (whole.out_dir / "summary.json").read_bytes() == before
+
+
+def test_a_domain_id_held_by_another_run_is_refused_and_its_lock_removed(tmp_path, cli):
+    """`run --domain-id N` (and `check-node`) while another run holds N: one line naming the
+    id and the holder's pid, exit 2, nothing started or written; the holder's lock file is
+    gone once it ends."""
+    d = _BASE + 10
+    first = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out",
+                str(tmp_path / "first"), "--domain-id", str(d), "--quiet")
+    _wait_stepping(first, tmp_path / "first" / "logs" / "propagator.log")
+    lock = orchestrator._DOMAIN_LOCKS / f"{d}.lock"
+    assert lock.read_text() == f"{first.pid}\n"
+    for args in (["run", str(DEFAULT), "--out", str(tmp_path / "second"), "--quiet"],
+                 ["check-node", "drag", "--scenario", str(DEFAULT)]):
+        res = subprocess.run([sys.executable, "-m", "laser_station.cli", *args, "--domain-id",
+                              str(d)], capture_output=True, text=True, cwd=ROOT, timeout=120)
+        lines = res.stderr.strip().splitlines()
+        assert res.returncode == 2 and len(lines) == 1 and len(lines[0]) <= 300, lines
+        assert f"ROS domain id {d} is held by another laser_station run" in lines[0], lines
+        assert f"(pid {first.pid})" in lines[0], lines
+    assert not (tmp_path / "second").exists()
+    assert first.poll() is None  # the holder runs on, untouched
+    first.send_signal(signal.SIGINT)
+    _, err = first.communicate(timeout=60)
+    assert first.returncode == orchestrator.EXIT_INTERRUPTED, err
+    assert not lock.exists()

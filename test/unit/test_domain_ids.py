@@ -1,24 +1,133 @@
-"""Per-run ROS domain ids: two runs on one machine never hold the same id."""
+"""Per-run ROS domain ids: two runs on one machine never hold the same id, and the lock files
+that say so follow no symlink, truncate nothing, live in a folder of the user's own and are
+removed when the run ends (issue 13)."""
+
+import os
+from pathlib import Path
+import re
+import subprocess
+import sys
+
+import pytest
 
 from laser_station.ros import orchestrator
 
+ROOT = Path(__file__).resolve().parents[2]
 
-def test_claimed_ids_are_distinct_while_held(tmp_path, monkeypatch):
-    monkeypatch.setattr(orchestrator, "_DOMAIN_LOCKS", tmp_path)
+
+@pytest.fixture
+def locks(tmp_path, monkeypatch):
+    folder = tmp_path / "locks"
+    monkeypatch.setattr(orchestrator, "_DOMAIN_LOCKS", folder)
+    return folder
+
+
+def test_claimed_ids_are_distinct_while_held_and_their_files_go_with_them(locks):
     held = [orchestrator.claim_domain_id() for _ in range(5)]
     ids = [d for d, _ in held]
     assert len(set(ids)) == 5 and all(1 <= d <= 101 for d in ids)
+    assert oct(locks.stat().st_mode & 0o777) == oct(0o700)
+    assert (locks / f"{ids[0]}.lock").read_text() == f"{os.getpid()}\n"  # the holder's pid
     for _, lock in held:
         lock.close()
-    again, lock = orchestrator.claim_domain_id()
+        lock.close()  # twice is harmless
+    assert list(locks.iterdir()) == []  # removed at the end: nothing accumulates
+    again, lock = orchestrator.claim_domain_id(ids[0])
     assert again == ids[0]  # released ids are free again
     lock.close()
 
 
-def test_preferred_id_is_used(tmp_path, monkeypatch):
-    monkeypatch.setattr(orchestrator, "_DOMAIN_LOCKS", tmp_path)
+def test_a_held_id_is_refused_with_the_holders_pid(locks):
     d, lock = orchestrator.claim_domain_id(42)
-    assert d == 42 and lock is not None
-    d2, lock2 = orchestrator.claim_domain_id(42)
-    assert d2 == 42 and lock2 is None  # held elsewhere: used as asked, not claimed twice
+    assert d == 42
+    with pytest.raises(orchestrator.DomainTakenError, match=rf"ROS domain id 42 .* \(pid "
+                                                       rf"{os.getpid()}\)") as info:
+        orchestrator.claim_domain_id(42)
+    assert len(str(info.value)) <= 300
     lock.close()
+    d, lock = orchestrator.claim_domain_id(42)
+    lock.close()
+
+
+def test_a_stale_lock_file_of_a_crashed_run_is_reused(locks):
+    locks.mkdir(mode=0o700)
+    (locks / "42.lock").write_text("999999999\n")  # no one holds its lock
+    d, lock = orchestrator.claim_domain_id(42)
+    assert (locks / "42.lock").read_text() == f"{os.getpid()}\n"
+    lock.close()
+    assert not (locks / "42.lock").exists()
+
+
+def test_a_symlinked_lock_file_is_not_followed_and_its_target_kept(locks, tmp_path):
+    locks.mkdir(mode=0o700)
+    target = tmp_path / "precious.txt"
+    target.write_text("keep me\n")
+    (locks / "42.lock").symlink_to(target)
+    with pytest.raises(orchestrator.RunError, match="42.lock.*symlink"):
+        orchestrator.claim_domain_id(42)
+    assert target.read_text() == "keep me\n"  # not truncated, not written
+
+
+@pytest.mark.parametrize("case", ["symlink", "not ours", "open to others", "a file"])
+def test_a_lock_folder_that_is_not_ours_alone_is_refused_in_one_line(locks, tmp_path, case):
+    if case == "symlink":
+        real = tmp_path / "real"
+        real.mkdir(mode=0o700)
+        locks.symlink_to(real)
+        fragment = "is a symlink or not a folder"
+    elif case == "not ours":
+        if os.geteuid() != 0:
+            pytest.skip("needs root to give a folder away")
+        locks.mkdir(mode=0o700)
+        os.chown(locks, 12345, 12345)
+        fragment = "belongs to uid 12345"
+    elif case == "open to others":
+        locks.mkdir()
+        locks.chmod(0o777)
+        fragment = "open to other users (mode 777)"
+    else:
+        locks.write_text("")
+        fragment = "is a symlink or not a folder"
+    with pytest.raises(orchestrator.RunError, match=re.escape(fragment)) as info:
+        orchestrator.claim_domain_id()
+    assert "\n" not in str(info.value) and len(str(info.value)) <= 300
+    if case == "symlink":
+        assert list((tmp_path / "real").iterdir()) == []
+
+
+# Each process claims id 42 over and over (waiting when it is taken); while it holds the id it
+# creates a marker file that only one holder at a time may create (O_EXCL), and removes it
+# before it releases. The holders remove the lock file while others are about to lock it: a
+# claimer that locked a removed file and took it for the id would create the marker twice.
+RACE = """
+import os, sys, time
+from pathlib import Path
+from laser_station.ros import orchestrator
+orchestrator._DOMAIN_LOCKS = Path(sys.argv[1])
+marker, rounds, got = Path(sys.argv[2]), int(sys.argv[3]), 0
+while got < rounds:
+    try:
+        d, lock = orchestrator.claim_domain_id(42)
+    except orchestrator.DomainTakenError:
+        continue
+    fd = os.open(marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY)  # FileExistsError: two holders
+    os.close(fd)
+    os.unlink(marker)
+    lock.close()
+    got += 1
+print("ok", got)
+"""
+
+
+def test_removing_lock_files_never_lets_two_runs_hold_one_id(locks, tmp_path):
+    script = tmp_path / "race.py"
+    script.write_text(RACE)
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    procs = [subprocess.Popen([sys.executable, str(script), str(locks),
+                               str(tmp_path / "holder"), "300"], env=env,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for _ in range(4)]
+    for p in procs:
+        out, err = p.communicate(timeout=120)
+        assert p.returncode == 0 and out.split() == ["ok", "300"], err[-2000:]
+    assert list(locks.iterdir()) == []
