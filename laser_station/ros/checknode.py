@@ -27,6 +27,7 @@ import math
 import os
 from pathlib import Path
 import shlex
+import shutil
 import signal
 import subprocess
 import sys
@@ -126,12 +127,14 @@ def _finite(*values) -> bool:
 class Checker:
     """The harness node (a private context) and the checks."""
 
-    def __init__(self, role: str, s: Scenario, domain_id: int, timeout_s: float):
+    def __init__(self, role: str, s: Scenario, domain_id: int, timeout_s: float, env: dict):
         from laser_station.ros import transport
         from laser_station.ros.nodes.base import PrivateNode
         self.role, self.s, self.timeout_s = role, s, timeout_s
         self.out = output_topic(role)
-        with transport.process_env(localhost=True):
+        # The node's environment (transport, ROS_LOG_DIR in the check's folder) while rclpy
+        # starts here: nothing is written to ~/.ros/log.
+        with transport.environ(env):
             self._private = PrivateNode("laser_station_check_node", domain_id)
         self.node, self.executor = self._private.node, self._private.executor
         self.state_pub = self.node.create_publisher(contract.STATE.type_class, contract.STATE.name,
@@ -301,16 +304,35 @@ def _same(a, b) -> bool:
 
 def check(role: str, command: str | None, s: Scenario, *, domain_id: int | None = None,
           timeout_s: float = 5.0, start_timeout_s: float = 60.0, log=None) -> list[str]:
-    """Start ``command`` (None: the built-in node) for ``role`` and return the violations."""
+    """Start ``command`` (None: the built-in node) for ``role`` and return the violations.
+
+    The check's folder (parameter file, the node's log, rcl's logs) is a new temporary one,
+    removed at the end, also when the check fails or is interrupted.
+    """
     from laser_station.ros import orchestrator
     if role in ("propagator", "recorder"):
         raise ValueError(f"check-node checks a tracker, laser, drag or extra force node, not "
                          f"the {role}")
     domain_id, lock = orchestrator.claim_domain_id(domain_id)
-    work = Path(tempfile.mkdtemp(prefix="laser_station_check_"))
+    try:
+        work = Path(tempfile.mkdtemp(prefix="laser_station_check_"))
+    except BaseException:
+        lock.close()
+        raise
+    try:
+        return _check_in(work, role, command, s, domain_id, timeout_s, start_timeout_s, log)
+    finally:
+        lock.close()
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def _check_in(work: Path, role: str, command: str | None, s: Scenario, domain_id: int,
+              timeout_s: float, start_timeout_s: float, log) -> list[str]:
+    """:func:`check`'s body, in the folder ``work``."""
+    from laser_station.ros import orchestrator
+    from laser_station.ros.nodes.base import write_params_file
     params_file = work / "params.yaml"
     extra = [] if role in SUPPORTED else [f"{role}/force"]
-    from laser_station.ros.nodes.base import write_params_file
     write_params_file(params_file, s, orchestrator.params_for(s, work, False, "mcap", extra))
     env = orchestrator.node_env(domain_id, work / "ros", localhost=True)
     env["LASER_STATION_PARAMS"] = str(params_file)
@@ -328,7 +350,7 @@ def check(role: str, command: str | None, s: Scenario, *, domain_id: int | None 
             raise orchestrator.RunError(f"cannot start {shlex.join(cmd)[:120]}: "
                                         f"{exc.strerror or exc}") from None
         try:
-            checker = Checker(role, s, domain_id, timeout_s)
+            checker = Checker(role, s, domain_id, timeout_s, env)
             if checker.wait_for_node(proc, start_timeout_s):
                 checker.run_script(script(s))
             if proc.poll() is not None:
@@ -350,8 +372,6 @@ def check(role: str, command: str | None, s: Scenario, *, domain_id: int | None 
             violations = list(checker.violations) if checker is not None else []
             if checker is not None:
                 checker.close()
-            if lock is not None:
-                lock.close()
     if violations and log is not None:
         tail = log_path.read_text(errors="replace").strip().splitlines()[-5:]
         if tail:
@@ -372,6 +392,9 @@ def main(role: str, command: str | None, s: Scenario, domain_id: int | None,
     except orchestrator.RunError as exc:  # a command that cannot start, an unclosed quote
         print(f"laser-station: error: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # the node is stopped and the check's folder removed
+        print(f"laser-station: check-node {role}: interrupted", file=sys.stderr)
+        return 130
     for v in violations:
         print(f"violation: {v}")
     if violations:

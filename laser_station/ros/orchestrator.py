@@ -599,7 +599,7 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
         env = node_env(domain_id, logs / "ros", localhost=not external)
         env["LASER_STATION_PARAMS"] = str(params_file)
         env[WATCH_PARENT_VAR] = "1"  # the nodes end when this process is gone (even SIGKILLed)
-        monitor = _Monitor(domain_id, localhost=not external)
+        monitor = _Monitor(domain_id, env)
     except BaseException:
         domain_lock.close()
         raise
@@ -782,8 +782,11 @@ def _restore_signals(old: dict) -> None:
 class _Monitor:
     """The orchestrator's own node: graph queries and /diagnostics (never in the lockstep)."""
 
-    def __init__(self, domain_id: int, localhost: bool):
-        with transport.process_env(localhost):
+    def __init__(self, domain_id: int, env: dict):
+        # The nodes' environment (:func:`node_env`: transport, ROS_LOG_DIR) while rclpy starts
+        # here: the monitor is a participant of the run like them, and rcl's log file goes to
+        # the run's logs, never to ~/.ros/log.
+        with transport.environ(env):
             self._private = PrivateNode("laser_station_orchestrator", domain_id)
         self.node, self.executor = self._private.node, self._private.executor
         self.node.create_subscription(contract.DIAGNOSTICS.type_class, contract.DIAGNOSTICS.name,

@@ -60,8 +60,15 @@ def process_env(localhost: bool):
     Fast DDS loads its default profile file once a process: the first participant decides
     for every later one in the same process.
     """
+    with environ((localhost_env if localhost else network_env)(dict(os.environ))):
+        yield
+
+
+@contextlib.contextmanager
+def environ(env: dict):
+    """This process's environment replaced by ``env`` (a whole environment), restored
+    afterwards."""
     saved = dict(os.environ)
-    env = (localhost_env if localhost else network_env)(dict(os.environ))
     os.environ.clear()
     os.environ.update(env)
     try:

@@ -235,3 +235,59 @@ def test_a_domain_id_held_by_another_run_is_refused_and_its_lock_removed(tmp_pat
     _, err = first.communicate(timeout=60)
     assert first.returncode == orchestrator.EXIT_INTERRUPTED, err
     assert not lock.exists()
+
+
+def _bare_env(tmp_path) -> dict:
+    """An environment without ROS_LOG_DIR, with a HOME and a TMPDIR of the test's own."""
+    env = dict(os.environ, HOME=str(tmp_path / "home"), TMPDIR=str(tmp_path / "tmp"))
+    env.pop("ROS_LOG_DIR", None)
+    for key in ("home", "tmp"):
+        (tmp_path / key).mkdir()
+    return env
+
+
+def _files(folder: Path) -> list[str]:
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*"))
+
+
+def test_a_run_and_a_check_write_nothing_under_home_ros_and_leave_no_folder(tmp_path):
+    """ROS_LOG_DIR unset: rcl's log files of every node, of the orchestrator's own monitor and
+    of check-node's harness go to the run's (the check's) folder, none to ~/.ros/log; the
+    check's temporary folder is removed at its end."""
+    env = _bare_env(tmp_path)
+    res = subprocess.run([sys.executable, "-m", "laser_station.cli", "run", str(DEFAULT),
+                          *sum((["--set", x] for x in SHORT), []), "--out",
+                          str(tmp_path / "r"), "--domain-id", str(_BASE + 11), "--quiet",
+                          "--no-record"], env=env, capture_output=True, text=True, cwd=ROOT,
+                         timeout=180)
+    assert res.returncode == 0, res.stderr
+    assert list((tmp_path / "r" / "logs" / "ros").glob("python_*.log"))  # the monitor's own
+    res = subprocess.run([sys.executable, "-m", "laser_station.cli", "check-node", "drag",
+                          "--domain-id", str(_BASE + 12)], env=env, capture_output=True,
+                         text=True, cwd=ROOT, timeout=180)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert not (tmp_path / "home" / ".ros").exists(), _files(tmp_path / "home" / ".ros")
+    assert _files(tmp_path / "tmp") == []
+
+
+@pytest.mark.parametrize("how", ["a command that fails", "ctrl-c"])
+def test_check_node_removes_its_folder_on_error_and_ctrl_c(tmp_path, cli, how):
+    env = _bare_env(tmp_path)
+    if how == "ctrl-c":
+        proc = cli("check-node", "drag", "sleep 300", "--domain-id", str(_BASE + 13), env=env)
+        end = time.monotonic() + 60
+        while not list((tmp_path / "tmp").glob("laser_station_check_*/drag.log")):
+            assert time.monotonic() < end and proc.poll() is None
+            time.sleep(0.1)
+        time.sleep(1.0)  # the harness waits for the node to join
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+        assert proc.returncode == 130 and "Traceback" not in err, err
+        assert err.strip().splitlines() == ["laser-station: check-node drag: interrupted"], err
+    else:
+        proc = cli("check-node", "drag", f"{sys.executable} -c 'raise SystemExit(4)'",
+                   "--domain-id", str(_BASE + 13), env=env)
+        out, err = proc.communicate(timeout=120)
+        assert proc.returncode == 1 and "exited with status 4" in out, out + err
+    assert _files(tmp_path / "tmp") == []
+    assert not (tmp_path / "home" / ".ros").exists(), _files(tmp_path / "home" / ".ros")
