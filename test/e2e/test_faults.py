@@ -291,3 +291,28 @@ def test_check_node_removes_its_folder_on_error_and_ctrl_c(tmp_path, cli, how):
         assert proc.returncode == 1 and "exited with status 4" in out, out + err
     assert _files(tmp_path / "tmp") == []
     assert not (tmp_path / "home" / ".ros").exists(), _files(tmp_path / "home" / ".ros")
+
+
+#: Fast DDS's shared-memory files (ports, their semaphores, data-sharing segments).
+SHM_PREFIXES = ("fastrtps_", "sem.fastrtps_", "fast_datasharing", "sem.fast_datasharing")
+
+
+def _shm_files() -> set:
+    shm = Path("/dev/shm")
+    return {p.name for p in shm.iterdir() if p.name.startswith(SHM_PREFIXES)} \
+        if shm.is_dir() else set()
+
+
+def test_a_run_with_a_killed_node_leaves_no_shared_memory_behind(tmp_path, cli):
+    """No Fast DDS shared-memory file appears in /dev/shm while a run steps, nor stays after
+    one of its nodes is SIGKILLed (files that were there before are not counted)."""
+    before = _shm_files()
+    out = tmp_path / "shm"
+    proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out", str(out),
+               "--domain-id", str(_BASE + 14), "--quiet")
+    _wait_stepping(proc, out / "logs" / "propagator.log")
+    assert _shm_files() - before == set()
+    os.kill(json.loads((out / "pids.json").read_text())["tracker"], signal.SIGKILL)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1 and "tracker" in err, err
+    assert _shm_files() - before == set()
