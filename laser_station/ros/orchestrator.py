@@ -29,7 +29,12 @@ import sys
 import time
 
 from laser_station.ros import contract, transport
-from laser_station.ros.nodes.base import WATCH_PARENT_VAR, PrivateNode, write_params_file
+from laser_station.ros.nodes.base import (
+    UNKNOWN_NODE,
+    WATCH_PARENT_VAR,
+    PrivateNode,
+    write_params_file,
+)
 from laser_station.scenario import SECTIONS, Scenario
 from laser_station.sim import assembly
 from laser_station.sim.result import Figures, SimResult
@@ -645,6 +650,12 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
                 (out_dir / "pids.json").write_text(json.dumps(
                     {r: p.pid for p in procs for r in p.roles}))
                 pids_written = True
+            others = monitor.time_masters()
+            if len(others) > 1:  # another run's propagator (or any node) beside ours
+                raise RunError(f"two graphs on ROS domain {domain_id}: "
+                               f"{', '.join(others)[:120]} publish {contract.STATE.name} or "
+                               f"{contract.CLOCK.name}; one run a domain id: stop the other, "
+                               "or give this run another --domain-id")
             if not connected:
                 missing = [r for r in roles if r != "propagator"
                            and r.rpartition("/")[2] in BUILTIN_ROLES
@@ -832,6 +843,18 @@ class _Monitor:
 
     def count_publishers(self, topic: str) -> int:
         return self.node.count_publishers(topic)
+
+    def time_masters(self) -> list[str]:
+        """The publishers of ``debris/state`` and of ``/clock`` on the domain, by node name,
+        for the topic that has more (one in a run: its propagator). An endpoint whose node
+        is not known yet (the graph learns names a moment later) is not counted."""
+        found = []
+        for topic in (contract.STATE.in_network(), contract.CLOCK.name):
+            names = [f"{i.node_namespace.rstrip('/')}/{i.node_name}"
+                     for i in self.node.get_publishers_info_by_topic(topic)
+                     if i.node_name != UNKNOWN_NODE]
+            found = max(found, sorted(names), key=len)
+        return found
 
     def result(self, s: Scenario, wall_s: float, interrupted: bool) -> SimResult | None:
         """The run from the summary topic alone (a run without recording)."""

@@ -316,3 +316,42 @@ def test_a_run_with_a_killed_node_leaves_no_shared_memory_behind(tmp_path, cli):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 1 and "tracker" in err, err
     assert _shm_files() - before == set()
+
+
+INTRUDER = """
+import rclpy
+from nav_msgs.msg import Odometry
+rclpy.init()
+node = rclpy.create_node("intruder")
+node.create_publisher(Odometry, "debris/state", 10)
+print("up", flush=True)
+rclpy.spin(node)
+"""
+
+
+def test_a_second_graph_on_the_domain_is_named_and_the_run_stopped(tmp_path, cli):
+    """A node that holds no lock (another host's graph, say) publishes debris/state on the
+    domain: the run stops within seconds of discovering it (the propagator refuses to step,
+    the orchestrator and the recorder refuse as well), one line naming it, exit 1."""
+    d = _BASE + 15
+    script = tmp_path / "intruder.py"
+    script.write_text(INTRUDER)
+    intruder = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True,
+                                env=orchestrator.node_env(d, tmp_path / "ros"))
+    try:
+        assert intruder.stdout.readline().strip() == "up"
+        out = tmp_path / "r"
+        t0 = time.monotonic()
+        proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out",
+                   str(out), "--domain-id", str(d), "--quiet")
+        _, err = proc.communicate(timeout=90)
+        assert time.monotonic() - t0 < 30.0
+    finally:
+        intruder.kill()
+        intruder.communicate()
+    line = err.strip().splitlines()[0]
+    assert proc.returncode == 1 and line.startswith("laser-station: error: "), err
+    assert len(line) <= 300 and "/intruder" in line and f"ROS domain {d}" in line, err
+    if (out / "summary.json").exists():  # none if it stopped before the bag's first step
+        assert json.loads((out / "summary.json").read_text())["interrupted"] is True

@@ -251,6 +251,24 @@ def test_propagator_node_blames_itself_for_a_failed_integration(ros, monkeypatch
     assert len(states) == 1  # the bad state was never published
 
 
+def test_propagator_node_refuses_to_step_beside_another_publisher_of_the_state(ros):
+    """Another node publishes debris/state on the domain (a second graph): no step at all,
+    the node named."""
+    ros.pub(contract.STATE)  # the probe: "another graph"
+    node, laser, drag, states, _ = _propagator(ros)
+    assert ros.spin_until(lambda: node.done, timeout_s=5.0)
+    assert node.exit_code == EXIT_FAILED and states == []
+    assert "another graph on ROS domain" in node.error and "/probe" in node.error, node.error
+
+
+def test_propagator_node_stops_stepping_when_another_clock_appears(ros):
+    node, laser, drag, states, _ = _propagator(ros, answer_timeout_s=30.0)
+    assert ros.spin_until(lambda: states)
+    ros.pub(contract.CLOCK)  # a second time master joins while this one steps
+    assert ros.spin_until(lambda: node.done, timeout_s=5.0)
+    assert node.exit_code == EXIT_FAILED and "/probe" in node.error, node.error
+
+
 def test_recorder_node_acknowledges_a_complete_step_and_writes_a_readable_bag(ros, tmp_path):
     from laser_station.ros.bag import read_bag
     topics = [contract.CLOCK.name, contract.STATE.name]
@@ -284,3 +302,23 @@ def test_recorder_node_acknowledges_a_complete_step_and_writes_a_readable_bag(ro
     assert sorted(data["states"]) == [0, 10 * NS_PER_S, 20 * NS_PER_S]
     assert data["counts"][contract.CLOCK.name] == 3
     assert math.isclose(data["states"][0][0], Y0[0])
+
+
+def test_recorder_node_refuses_a_state_while_a_second_publisher_is_matched(ros, tmp_path):
+    """Two publishers of debris/state (a second graph on the domain): the recorder writes
+    and acknowledges none of its states and names both publishers."""
+    topics = [contract.CLOCK.name, contract.STATE.name]
+    node = ros.start(RecorderNode, bag_path=str(tmp_path / "bag"), lockstep_topics=topics)
+    intruder = rclpy.create_node("intruder", context=ros.context)
+    try:
+        states = ros.pub(contract.STATE)
+        other = intruder.create_publisher(contract.STATE.type_class, contract.STATE.name,
+                                          contract.STATE.qos)
+        acks = ros.listen(contract.RECORDER_ACK)
+        assert ros.matched(states) and ros.matched(other)
+        states.publish(convert.state_msg(0, Y0))
+        assert ros.spin_until(lambda: node.done)
+    finally:
+        intruder.destroy_node()
+    assert acks == [] and "another graph" in node.error
+    assert "/intruder" in node.error and "/probe" in node.error, node.error

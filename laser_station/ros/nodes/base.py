@@ -28,6 +28,14 @@ from laser_station.scenario import NULL_WITH_CATALOG, SECTIONS, Scenario, build_
 # Exit status of a node process: 0 finished, 1 failed, 3 refused a peer's message.
 EXIT_OK, EXIT_FAILED, EXIT_REFUSED = 0, 1, 3
 
+#: The node name rmw gives an endpoint before the graph has learnt its node's name (a
+#: moment after the endpoint itself), and how error messages call such a node.
+UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
+UNNAMED = "a node not yet named"
+#: How long a publisher without a node name is waited for before it is reported unnamed: the
+#: graph learns names within a fraction of a second (measured: 0.1 s on one host) [s].
+UNNAMED_GRACE_s = 2.0
+
 
 def _descriptor(f, section: str) -> ParameterDescriptor:
     m = f.metadata
@@ -206,9 +214,18 @@ class ScenarioNode(Node):
             n += self.bus.local_subscribers(self.resolve_topic_name(topic_name))
         return n
 
+    @staticmethod
+    def dds_publisher_count(sub) -> int:
+        """Publishers matched with subscription ``sub`` on DDS; in a composed process, 0 for
+        one the bus serves (no DDS subscription: nothing from outside reaches it)."""
+        dds = getattr(sub, "dds", sub)
+        return 0 if dds is None else dds.get_publisher_count()
+
     def publishers_of(self, topic: str) -> str:
-        """Names of the nodes publishing ``topic`` (for error messages)."""
-        names = sorted({f"{i.node_namespace.rstrip('/')}/{i.node_name}"
+        """Names of the nodes publishing ``topic`` (for error messages; :data:`UNNAMED` for
+        one the graph has not learnt the name of yet)."""
+        names = sorted({UNNAMED if i.node_name == UNKNOWN_NODE else
+                        f"{i.node_namespace.rstrip('/')}/{i.node_name}"
                         for i in self.get_publishers_info_by_topic(topic)})
         return ", ".join(names) if names else "no publisher"
 

@@ -19,7 +19,9 @@ in-process engine uses; ``sim.lockstep.StepBarrier`` keeps the step's answers an
 resends and timeouts). The propagator runs on wall time (never ``use_sim_time``): its watchdog
 resends a step that got no complete answer within ``resend_s`` (the first step within
 ``first_resend_s``: a message lost while the endpoints still match at start-up) and fails,
-naming the silent topics and their publishers, after ``answer_timeout_s``.
+naming the silent topics and their publishers, after ``answer_timeout_s``. It refuses to step,
+and stops stepping, while another node publishes ``debris/state`` or ``/clock`` on its domain
+(a second graph), naming that node.
 """
 
 from __future__ import annotations
@@ -35,7 +37,15 @@ from std_msgs.msg import String
 import yaml
 
 from laser_station.ros import contract, convert
-from laser_station.ros.nodes.base import EXIT_REFUSED, ScenarioNode, exit_process, spin_node
+from laser_station.ros.nodes.base import (
+    EXIT_REFUSED,
+    UNKNOWN_NODE,
+    UNNAMED,
+    ScenarioNode,
+    UNNAMED_GRACE_s,
+    exit_process,
+    spin_node,
+)
 from laser_station.sim import assembly
 from laser_station.sim.lockstep import StepBarrier, StepError, TimeMaster
 
@@ -105,6 +115,7 @@ class PropagatorNode(ScenarioNode):
         self._t0_wall = time.monotonic()
         self._ready_wall = None
         self._rate_t0 = (time.monotonic(), 0)
+        self._unnamed_since = None
 
     # --- start-up and watchdog (wall time) ---------------------------------------------------
 
@@ -126,10 +137,42 @@ class PropagatorNode(ScenarioNode):
         infos = self.get_publishers_info_by_topic(self.resolve_topic_name(topic))
         return bool(infos) and all(i.node_name != "_NODE_NAME_UNKNOWN_" for i in infos)
 
+    def other_time_masters(self) -> list[str]:
+        """Nodes other than this one that publish ``debris/state`` or ``/clock`` on this
+        domain (a second graph), by name; an endpoint whose node is not known yet counts once
+        it has been seen for ``UNNAMED_GRACE_s``."""
+        now = time.monotonic()
+        me = self.get_fully_qualified_name()
+        others, unnamed = set(), False
+        for topic in (contract.STATE.in_network(), contract.CLOCK.name):
+            names = [UNNAMED if i.node_name == UNKNOWN_NODE else
+                     f"{i.node_namespace.rstrip('/')}/{i.node_name}"
+                     for i in self.get_publishers_info_by_topic(topic)]
+            if me in names:
+                names.remove(me)  # one is ours; a second of our name is another node's
+            unnamed |= UNNAMED in names
+            others |= set(names) - {UNNAMED}
+        if not unnamed:
+            self._unnamed_since = None
+        elif self._unnamed_since is None:
+            self._unnamed_since = now
+        elif now - self._unnamed_since > UNNAMED_GRACE_s:
+            others.add(UNNAMED)
+        return sorted(others)
+
     def on_watchdog(self) -> None:
         if self.done:
             return
         now = time.monotonic()
+        others = self.other_time_masters()
+        if others:
+            # Two time masters on one domain: each one's nodes would answer, and its recorder
+            # record, the other's states. A run already stepping stops as well: it cannot
+            # tell whether states of the other reached its recorder.
+            self.fail(f"another graph on ROS domain {self.context.get_domain_id()}: "
+                      f"{', '.join(others)[:120]} also publishes {contract.STATE.name} or "
+                      f"{contract.CLOCK.name}; refusing to step (one run a domain id)")
+            return
         if not self.started:
             missing = self._missing_peers()
             # A heartbeat while waiting (at most one a second): the orchestrator's silence

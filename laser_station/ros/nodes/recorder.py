@@ -8,6 +8,10 @@
 | Output | ``recorder/ack`` | std_msgs/Header | stamped t_k once every lockstep topic of step k is received (``all``: written) |
 | Parameters | ``bag_path``, ``storage`` (mcap, sqlite3), ``lockstep_topics``, ``record`` (all, passes), ``viz``, ``markers_interval_s``, ``fix_interval_s``, ``quiet_markers_interval_s``, ``quiet_fix_interval_s`` | | |
 
+A message on ``/clock`` or ``debris/state`` while that subscription is matched with more than one
+publisher (a second graph on the domain) is refused: the node fails, naming the publishers,
+and the bag keeps what came before.
+
 Python subscribers drop messages when a publisher outruns them; this one cannot be outrun,
 because the propagator waits for its acknowledgement before the next step. Messages are written
 as received (no deserialisation: the stamp is read from the CDR header), with message
@@ -28,6 +32,7 @@ from __future__ import annotations
 
 from pathlib import Path
 import sys
+import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
@@ -39,7 +44,13 @@ from std_msgs.msg import Header
 from laser_station.ros import contract, convert, viz
 from laser_station.ros.bag import DECIMATE_KEY, RECORD_KEY, STEPS_KEY
 from laser_station.ros.cdr import force_from_cdr, serialize, stamp_ns_from_cdr, state_from_cdr
-from laser_station.ros.nodes.base import ScenarioNode, exit_process, spin_node
+from laser_station.ros.nodes.base import (
+    UNNAMED,
+    ScenarioNode,
+    UNNAMED_GRACE_s,
+    exit_process,
+    spin_node,
+)
 from laser_station.sim import assembly
 from laser_station.sim.result import SeriesRule
 
@@ -120,6 +131,7 @@ class RecorderNode(ScenarioNode):
         self._ack = Header()
         self._acked_ns = -1
         self._last_ns = 0
+        self._second_since = None  # when a second publisher of the clock or state was seen
         self.messages = 0
 
     def _record(self, topic: str, spec: contract.TopicSpec, lockstep: bool) -> None:
@@ -129,11 +141,20 @@ class RecorderNode(ScenarioNode):
         qos = spec.qos
         if topic == contract.CLOCK.name:
             qos = contract.QOS_LOCKSTEP  # reliable: the publisher is reliable too
-        self.subs.append(self.sub(spec, self._callback(topic, conn, lockstep), topic=topic,
-                                  qos=qos, raw=True))
+        # The time master's topics have one publisher in a run: a second one matched with
+        # this subscription is another graph's, whose messages would be taken for ours.
+        sole = [] if topic in (contract.CLOCK.name, contract.STATE.name) else None
+        sub = self.sub(spec, self._callback(topic, conn, lockstep, sole), topic=topic, qos=qos,
+                       raw=True)
+        if sole is not None:
+            sole.append(sub)
+        self.subs.append(sub)
 
-    def _callback(self, topic, conn, lockstep):
+    def _callback(self, topic, conn, lockstep, sole=None):
         def cb(data: bytes):
+            if sole and self.dds_publisher_count(sole[0]) > 1:
+                self._second_graph(topic)  # the message is not ours to record
+                return
             if lockstep:
                 t_ns = stamp_ns_from_cdr(data)
                 if t_ns <= self._written.get(topic, -1):
@@ -177,6 +198,20 @@ class RecorderNode(ScenarioNode):
                                 {"messages": self.messages, "t_s": self._last_ns / 1e9},
                                 force=False)
         return cb
+
+    def _second_graph(self, topic: str) -> None:
+        """A message on ``topic`` while a second publisher is matched: fail, naming the
+        publishers once the graph knows their names (at most ``UNNAMED_GRACE_s`` later; the
+        propagator resends the step meanwhile, unanswered)."""
+        now = time.monotonic()
+        if self._second_since is None:
+            self._second_since = now
+        names = self.publishers_of(topic)
+        if UNNAMED in names and now - self._second_since < UNNAMED_GRACE_s:
+            return
+        self.fail(f"another graph on ROS domain {self.context.get_domain_id()}: {topic} is "
+                  f"published by {names[:120]}; refusing to record what may be its messages "
+                  "(one run a domain id)")
 
     def _active(self, t_ns: int) -> bool:
         """Step ``t_ns`` is in a pass or fires (``SeriesRule``), from its held messages."""
