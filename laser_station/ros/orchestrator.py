@@ -244,11 +244,14 @@ def graph_roles(s: Scenario, record: bool) -> list[str]:
 
 
 def role_topic(role: str) -> str:
-    """The topic a role must offer before the run starts."""
+    """The topic a role must offer before the run starts (``ROLE/force`` for an extra force
+    node)."""
     ns, _, base = role.rpartition("/")
     topic = {"tracker": contract.TRACK.name, "laser": contract.LASER_FORCE.name,
              "drag": contract.DRAG_FORCE.name, "recorder": contract.RECORDER_ACK.name,
-             "propagator": contract.STATE.name}[base]
+             "propagator": contract.STATE.name}.get(base)
+    if topic is None:
+        return f"{role}/force"
     return f"{ns}/{topic}" if ns else topic
 
 
@@ -609,8 +612,13 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
         domain_lock.close()
         raise
     roles = graph_roles(s, record)
-    roles += [r for r in replace if r not in roles]
+    roles += [r for r in [*replace, *external] if r not in roles]
     builtin = [r for r in roles if r not in external and r not in replace]
+    # Every role but the propagator must offer its topic before the run counts as connected:
+    # the built-in ones and each extra force node the propagator awaits (one that never
+    # joins is named, not taken for a propagator that fell silent).
+    awaited = [r for r in roles if r != "propagator" and (
+        r.rpartition("/")[2] in BUILTIN_ROLES or role_topic(r) in extra_force_topics)]
     procs, launcher, pids_written = [], None, False
     wall0 = time.monotonic()
     error, code, interrupted = None, EXIT_OK, False
@@ -657,9 +665,7 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
                                f"{contract.CLOCK.name}; one run a domain id: stop the other, "
                                "or give this run another --domain-id")
             if not connected:
-                missing = [r for r in roles if r != "propagator"
-                           and r.rpartition("/")[2] in BUILTIN_ROLES
-                           and monitor.count_publishers(role_topic(r)) == 0]
+                missing = [r for r in awaited if monitor.count_publishers(role_topic(r)) == 0]
                 if not missing and monitor.count_publishers(contract.STATE.name) > 0:
                     connected = True
                     # Silence counts from here: starting the processes may take long.

@@ -1,7 +1,7 @@
 """A force node for the tests, written as a user would, from messages only.
 
-argv[1]: nan (a NaN force), frame (a force in frame "map"), zero (a valid zero force);
-argv[2]: the topic (default drag/force).
+argv[1]: nan (a NaN force), frame (a force in frame "map"), zero (a valid zero force), mute
+(on the graph with its publisher, but never answers); argv[2]: the topic (default drag/force).
 """
 
 import sys
@@ -15,12 +15,14 @@ from rclpy.node import Node
 
 class BadDrag(Node):
     def __init__(self, mode, topic):
-        super().__init__("bad_drag" if mode != "zero" else "extra_force")
+        super().__init__({"zero": "extra_force", "mute": "mute_force"}.get(mode, "bad_drag"))
         self.mode = mode
         self.pub = self.create_publisher(WrenchStamped, topic, 10)
         self.sub = self.create_subscription(Odometry, "debris/state", self.on_state, 10)
 
     def on_state(self, msg):
+        if self.mode == "mute":
+            return
         out = WrenchStamped()
         out.header.stamp = msg.header.stamp
         out.header.frame_id = "map" if self.mode == "frame" else "eci"

@@ -355,3 +355,47 @@ def test_a_second_graph_on_the_domain_is_named_and_the_run_stopped(tmp_path, cli
     assert len(line) <= 300 and "/intruder" in line and f"ROS domain {d}" in line, err
     if (out / "summary.json").exists():  # none if it stopped before the bag's first step
         assert json.loads((out / "summary.json").read_text())["interrupted"] is True
+
+
+def test_a_cold_numba_cache_only_slows_the_start(tmp_path, cli):
+    """Every kernel compiled anew (an empty NUMBA_CACHE_DIR: about 11 s of CPU before the
+    nodes exist): the run completes, exit 0; the silence watchdog counts from the connection."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in SHORT), []), "--out",
+               str(tmp_path / "cold"), "--domain-id", str(_BASE + 16), "--quiet",
+               "--no-record", env=env)
+    _, err = proc.communicate(timeout=240)
+    assert proc.returncode == 0, err
+    assert json.loads((tmp_path / "cold" / "summary.json").read_text())["deorbited"] is True
+    assert list((tmp_path / "numba").rglob("*.nbi"))  # it did compile into the empty cache
+
+
+def test_a_role_that_never_answers_is_named_not_taken_for_silence(tmp_path, cli):
+    """An extra force node that never starts (`--replace srp="sleep 300"`), a missing
+    `--external foo`, and an extra force node on the graph that never answers: each run ends
+    with one line naming the role or node and its topic, exit 1, within a bounded time
+    (the connection's 60 s, the answer's 5 s), never 'fell silent'. The three run at once."""
+    mute = f"{sys.executable} {ROOT / 'test' / 'e2e' / 'bad_force_node.py'} mute srp/force"
+    cases = {"sleep": (["--replace", "srp=sleep 300"], "srp (srp/force)", 55.0, 90.0),
+             "external": (["--external", "foo"], "foo (foo/force)", 55.0, 90.0),
+             "mute": (["--replace", f"srp={mute}"], "srp/force (publisher: /mute_force)",
+                      4.0, 30.0)}
+    procs, t0 = {}, time.monotonic()
+    for k, (name, (args, _, _, _)) in enumerate(cases.items()):
+        procs[name] = cli("run", str(DEFAULT), *sum((["--set", x] for x in SHORT), []),
+                          "--out", str(tmp_path / name), "--domain-id", str(_BASE + 17 + k),
+                          "--quiet", "--no-record", *args)
+    ended = {}
+    while len(ended) < len(procs):
+        for name, p in procs.items():
+            if name not in ended and p.poll() is not None:
+                ended[name] = time.monotonic() - t0
+        assert time.monotonic() - t0 < 120.0, ended
+        time.sleep(0.2)
+    for name, p in procs.items():
+        _, err = p.communicate()
+        lines = err.strip().splitlines()
+        _, fragment, least_s, most_s = cases[name]
+        assert p.returncode == 1 and len(lines) == 1 and len(lines[0]) <= 300, (name, lines)
+        assert fragment in lines[0] and "fell silent" not in lines[0], (name, lines)
+        assert least_s < ended[name] < most_s, (name, ended[name], lines)
