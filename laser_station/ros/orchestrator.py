@@ -115,8 +115,8 @@ class DomainLock:
     :meth:`close` while the lock is still held. A claimer that locks a file and then finds
     that its name no longer leads to the inode it locked (the holder removed it in between)
     tries again, so that two runs never hold the same id through two files. The lock is
-    released when the process ends, however it ends; the file of a crashed run stays and is
-    reused by the next claimer.
+    released when the process ends, however it ends; the file of a killed run stays until the
+    next claim removes it.
     """
 
     def __init__(self, domain_id: int, dir_fd: int, fd: int):
@@ -184,18 +184,42 @@ def _try_lock(domain_id: int, dir_fd: int):
         return DomainLock(domain_id, os.dup(dir_fd), fd)
 
 
+def _sweep(dir_fd: int) -> None:
+    """Remove the lock files that no process holds: those of runs that were killed (the
+    same rule as :meth:`DomainLock.close`: removed only while locked)."""
+    import fcntl
+    for name in os.listdir(dir_fd):
+        if not name.endswith(".lock"):
+            continue
+        try:
+            fd = os.open(name, os.O_RDWR | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC,
+                         dir_fd=dir_fd)
+        except OSError:
+            continue  # gone meanwhile, or not a file to touch
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            if os.stat(name, dir_fd=dir_fd, follow_symlinks=False).st_ino == \
+                    os.fstat(fd).st_ino:
+                os.unlink(name, dir_fd=dir_fd)
+        except OSError:
+            pass  # held: a run's; or removed by someone else holding it
+        finally:
+            os.close(fd)
+
+
 def claim_domain_id(preferred: int | None = None):
     """Claim a ROS domain id no other laser_station run on this machine holds.
 
     Returns (domain_id, lock): the :class:`DomainLock` must stay open for the run; close it
-    at the end (it removes its file). Ids 1..101 are searched, starting at a pid-derived one
-    (Fast DDS's port mapping on Linux stays valid up to 101) past those this process claimed
-    before; a ``preferred`` id is claimed as given, and :class:`DomainTakenError` (naming the
-    holder's pid) if another run holds it.
+    at the end (it removes its file). The files of killed runs are removed first. Ids 1..101
+    are searched, starting at a pid-derived one (Fast DDS's port mapping on Linux stays valid
+    up to 101) past those this process claimed before; a ``preferred`` id is claimed as given,
+    and :class:`DomainTakenError` (naming the holder's pid) if another run holds it.
     """
     global _claims
     dir_fd = _open_lock_dir()
     try:
+        _sweep(dir_fd)
         if preferred is not None:
             candidates = [preferred]
         else:

@@ -27,6 +27,15 @@ LONG = ["laser.coupling_N_per_W=0", "stop.max_duration_s=400000", "integrator.ma
 _BASE = 60 + os.getpid() % 30
 
 
+def _free_id() -> int:
+    """A domain id no run on this machine holds now, for a test that must know the id of a
+    run it starts (claimed and released; the tests added since the locks let `run` pick its
+    own id, which keeps them within 1..101 and apart from every other run)."""
+    d, lock = orchestrator.claim_domain_id()
+    lock.close()
+    return d
+
+
 def _wait_stepping(proc, log: Path, timeout_s: float = 60.0) -> None:
     """Until the run's first step is answered (the propagator logs it)."""
     end = time.monotonic() + timeout_s
@@ -215,7 +224,7 @@ def test_a_domain_id_held_by_another_run_is_refused_and_its_lock_removed(tmp_pat
     """`run --domain-id N` (and `check-node`) while another run holds N: one line naming the
     id and the holder's pid, exit 2, nothing started or written; the holder's lock file is
     gone once it ends."""
-    d = _BASE + 10
+    d = _free_id()
     first = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out",
                 str(tmp_path / "first"), "--domain-id", str(d), "--quiet")
     _wait_stepping(first, tmp_path / "first" / "logs" / "propagator.log")
@@ -257,14 +266,13 @@ def test_a_run_and_a_check_write_nothing_under_home_ros_and_leave_no_folder(tmp_
     env = _bare_env(tmp_path)
     res = subprocess.run([sys.executable, "-m", "laser_station.cli", "run", str(DEFAULT),
                           *sum((["--set", x] for x in SHORT), []), "--out",
-                          str(tmp_path / "r"), "--domain-id", str(_BASE + 11), "--quiet",
+                          str(tmp_path / "r"), "--quiet",
                           "--no-record"], env=env, capture_output=True, text=True, cwd=ROOT,
                          timeout=180)
     assert res.returncode == 0, res.stderr
     assert list((tmp_path / "r" / "logs" / "ros").glob("python_*.log"))  # the monitor's own
-    res = subprocess.run([sys.executable, "-m", "laser_station.cli", "check-node", "drag",
-                          "--domain-id", str(_BASE + 12)], env=env, capture_output=True,
-                         text=True, cwd=ROOT, timeout=180)
+    res = subprocess.run([sys.executable, "-m", "laser_station.cli", "check-node", "drag"],
+                         env=env, capture_output=True, text=True, cwd=ROOT, timeout=180)
     assert res.returncode == 0, res.stdout + res.stderr
     assert not (tmp_path / "home" / ".ros").exists(), _files(tmp_path / "home" / ".ros")
     assert _files(tmp_path / "tmp") == []
@@ -274,7 +282,7 @@ def test_a_run_and_a_check_write_nothing_under_home_ros_and_leave_no_folder(tmp_
 def test_check_node_removes_its_folder_on_error_and_ctrl_c(tmp_path, cli, how):
     env = _bare_env(tmp_path)
     if how == "ctrl-c":
-        proc = cli("check-node", "drag", "sleep 300", "--domain-id", str(_BASE + 13), env=env)
+        proc = cli("check-node", "drag", "sleep 300", env=env)
         end = time.monotonic() + 60
         while not list((tmp_path / "tmp").glob("laser_station_check_*/drag.log")):
             assert time.monotonic() < end and proc.poll() is None
@@ -286,7 +294,7 @@ def test_check_node_removes_its_folder_on_error_and_ctrl_c(tmp_path, cli, how):
         assert err.strip().splitlines() == ["laser-station: check-node drag: interrupted"], err
     else:
         proc = cli("check-node", "drag", f"{sys.executable} -c 'raise SystemExit(4)'",
-                   "--domain-id", str(_BASE + 13), env=env)
+                   env=env)
         out, err = proc.communicate(timeout=120)
         assert proc.returncode == 1 and "exited with status 4" in out, out + err
     assert _files(tmp_path / "tmp") == []
@@ -309,7 +317,7 @@ def test_a_run_with_a_killed_node_leaves_no_shared_memory_behind(tmp_path, cli):
     before = _shm_files()
     out = tmp_path / "shm"
     proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out", str(out),
-               "--domain-id", str(_BASE + 14), "--quiet")
+               "--quiet")
     _wait_stepping(proc, out / "logs" / "propagator.log")
     assert _shm_files() - before == set()
     os.kill(json.loads((out / "pids.json").read_text())["tracker"], signal.SIGKILL)
@@ -333,7 +341,7 @@ def test_a_second_graph_on_the_domain_is_named_and_the_run_stopped(tmp_path, cli
     """A node that holds no lock (another host's graph, say) publishes debris/state on the
     domain: the run stops within seconds of discovering it (the propagator refuses to step,
     the orchestrator and the recorder refuse as well), one line naming it, exit 1."""
-    d = _BASE + 15
+    d = _free_id()
     script = tmp_path / "intruder.py"
     script.write_text(INTRUDER)
     intruder = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
@@ -362,7 +370,7 @@ def test_a_cold_numba_cache_only_slows_the_start(tmp_path, cli):
     nodes exist): the run completes, exit 0; the silence watchdog counts from the connection."""
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
     proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in SHORT), []), "--out",
-               str(tmp_path / "cold"), "--domain-id", str(_BASE + 16), "--quiet",
+               str(tmp_path / "cold"), "--quiet",
                "--no-record", env=env)
     _, err = proc.communicate(timeout=240)
     assert proc.returncode == 0, err
@@ -381,10 +389,9 @@ def test_a_role_that_never_answers_is_named_not_taken_for_silence(tmp_path, cli)
              "mute": (["--replace", f"srp={mute}"], "srp/force (publisher: /mute_force)",
                       4.0, 30.0)}
     procs, t0 = {}, time.monotonic()
-    for k, (name, (args, _, _, _)) in enumerate(cases.items()):
+    for name, (args, _, _, _) in cases.items():
         procs[name] = cli("run", str(DEFAULT), *sum((["--set", x] for x in SHORT), []),
-                          "--out", str(tmp_path / name), "--domain-id", str(_BASE + 17 + k),
-                          "--quiet", "--no-record", *args)
+                          "--out", str(tmp_path / name), "--quiet", "--no-record", *args)
     ended = {}
     while len(ended) < len(procs):
         for name, p in procs.items():

@@ -49,13 +49,18 @@ def test_a_held_id_is_refused_with_the_holders_pid(locks):
     lock.close()
 
 
-def test_a_stale_lock_file_of_a_crashed_run_is_reused(locks):
+def test_the_lock_files_of_killed_runs_are_removed_by_the_next_claim(locks):
     locks.mkdir(mode=0o700)
-    (locks / "42.lock").write_text("999999999\n")  # no one holds its lock
+    for d in (41, 42):
+        (locks / f"{d}.lock").write_text("999999999\n")  # no one holds their locks
     d, lock = orchestrator.claim_domain_id(42)
     assert (locks / "42.lock").read_text() == f"{os.getpid()}\n"
-    lock.close()
-    assert not (locks / "42.lock").exists()
+    assert not (locks / "41.lock").exists()
+    held, other = orchestrator.claim_domain_id(43)
+    assert (locks / "42.lock").exists()  # a held one stays
+    for lk in (lock, other):
+        lk.close()
+    assert list(locks.iterdir()) == []
 
 
 def test_a_symlinked_lock_file_is_not_followed_and_its_target_kept(locks, tmp_path):
