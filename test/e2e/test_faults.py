@@ -28,6 +28,15 @@ LONG = ["laser.coupling_N_per_W=0", "stop.max_duration_s=400000", "integrator.ma
 _BASE = 60 + os.getpid() % 25  # with the offsets (up to 15), <= 101
 
 
+def _free_id() -> int:
+    """A domain id no run on this machine holds now, for a test that must know the id of a
+    run it starts (claimed and released; the tests added since the locks let `run` pick its
+    own id, which keeps them within 1..101 and apart from every other run)."""
+    d, lock = orchestrator.claim_domain_id()
+    lock.close()
+    return d
+
+
 def _wait_stepping(proc, log: Path, timeout_s: float = 60.0) -> None:
     """Until the run's first step is answered (the propagator logs it)."""
     end = time.monotonic() + timeout_s
@@ -286,3 +295,191 @@ def test_a_slow_but_healthy_tracker_fails_nothing(tmp_path):
     assert res.result.sim_steps > 3 and not res.result.interrupted
     log = (res.out_dir / "logs" / "propagator.log").read_text()
     assert "resending step" in log  # it was slow
+
+
+def test_a_domain_id_held_by_another_run_is_refused_and_its_lock_removed(tmp_path, cli):
+    """`run --domain-id N` (and `check-node`) while another run holds N: one line naming the
+    id and the holder's pid, exit 2, nothing started or written; the holder's lock file is
+    gone once it ends."""
+    d = _free_id()
+    first = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out",
+                str(tmp_path / "first"), "--domain-id", str(d), "--quiet")
+    _wait_stepping(first, tmp_path / "first" / "logs" / "propagator.log")
+    lock = orchestrator._DOMAIN_LOCKS / f"{d}.lock"
+    assert lock.read_text() == f"{first.pid}\n"
+    for args in (["run", str(DEFAULT), "--out", str(tmp_path / "second"), "--quiet"],
+                 ["check-node", "drag", "--scenario", str(DEFAULT)]):
+        res = subprocess.run([sys.executable, "-m", "laser_station.cli", *args, "--domain-id",
+                              str(d)], capture_output=True, text=True, cwd=ROOT, timeout=120)
+        lines = res.stderr.strip().splitlines()
+        assert res.returncode == 2 and len(lines) == 1 and len(lines[0]) <= 300, lines
+        assert f"ROS domain id {d} is held by another laser_station run" in lines[0], lines
+        assert f"(pid {first.pid})" in lines[0], lines
+    assert not (tmp_path / "second").exists()
+    assert first.poll() is None  # the holder runs on, untouched
+    first.send_signal(signal.SIGINT)
+    _, err = first.communicate(timeout=60)
+    assert first.returncode == orchestrator.EXIT_INTERRUPTED, err
+    assert not lock.exists()
+
+
+def _bare_env(tmp_path) -> dict:
+    """An environment without ROS_LOG_DIR, with a HOME and a TMPDIR of the test's own."""
+    env = dict(os.environ, HOME=str(tmp_path / "home"), TMPDIR=str(tmp_path / "tmp"))
+    env.pop("ROS_LOG_DIR", None)
+    for key in ("home", "tmp"):
+        (tmp_path / key).mkdir()
+    return env
+
+
+def _files(folder: Path) -> list[str]:
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*"))
+
+
+def test_a_run_and_a_check_write_nothing_under_home_ros_and_leave_no_folder(tmp_path):
+    """ROS_LOG_DIR unset: rcl's log files of every node, of the orchestrator's own monitor and
+    of check-node's harness go to the run's (the check's) folder, none to ~/.ros/log; the
+    check's temporary folder is removed at its end."""
+    env = _bare_env(tmp_path)
+    res = subprocess.run([sys.executable, "-m", "laser_station.cli", "run", str(DEFAULT),
+                          *sum((["--set", x] for x in SHORT), []), "--out",
+                          str(tmp_path / "r"), "--quiet",
+                          "--no-record"], env=env, capture_output=True, text=True, cwd=ROOT,
+                         timeout=180)
+    assert res.returncode == 0, res.stderr
+    assert list((tmp_path / "r" / "logs" / "ros").glob("python_*.log"))  # the monitor's own
+    res = subprocess.run([sys.executable, "-m", "laser_station.cli", "check-node", "drag"],
+                         env=env, capture_output=True, text=True, cwd=ROOT, timeout=180)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert not (tmp_path / "home" / ".ros").exists(), _files(tmp_path / "home" / ".ros")
+    assert _files(tmp_path / "tmp") == []
+
+
+@pytest.mark.parametrize("how", ["a command that fails", "ctrl-c"])
+def test_check_node_removes_its_folder_on_error_and_ctrl_c(tmp_path, cli, how):
+    env = _bare_env(tmp_path)
+    if how == "ctrl-c":
+        proc = cli("check-node", "drag", "sleep 300", env=env)
+        end = time.monotonic() + 60
+        while not list((tmp_path / "tmp").glob("laser_station_check_*/drag.log")):
+            assert time.monotonic() < end and proc.poll() is None
+            time.sleep(0.1)
+        time.sleep(1.0)  # the harness waits for the node to join
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+        assert proc.returncode == 130 and "Traceback" not in err, err
+        assert err.strip().splitlines() == ["laser-station: check-node drag: interrupted"], err
+    else:
+        proc = cli("check-node", "drag", f"{sys.executable} -c 'raise SystemExit(4)'",
+                   env=env)
+        out, err = proc.communicate(timeout=120)
+        assert proc.returncode == 1 and "exited with status 4" in out, out + err
+    assert _files(tmp_path / "tmp") == []
+    assert not (tmp_path / "home" / ".ros").exists(), _files(tmp_path / "home" / ".ros")
+
+
+#: Fast DDS's shared-memory files (ports, their semaphores, data-sharing segments).
+SHM_PREFIXES = ("fastrtps_", "sem.fastrtps_", "fast_datasharing", "sem.fast_datasharing")
+
+
+def _shm_files() -> set:
+    shm = Path("/dev/shm")
+    return {p.name for p in shm.iterdir() if p.name.startswith(SHM_PREFIXES)} \
+        if shm.is_dir() else set()
+
+
+def test_a_run_with_a_killed_node_leaves_no_shared_memory_behind(tmp_path, cli):
+    """No Fast DDS shared-memory file appears in /dev/shm while a run steps, nor stays after
+    one of its nodes is SIGKILLed (files that were there before are not counted)."""
+    before = _shm_files()
+    out = tmp_path / "shm"
+    proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out", str(out),
+               "--quiet")
+    _wait_stepping(proc, out / "logs" / "propagator.log")
+    assert _shm_files() - before == set()
+    os.kill(json.loads((out / "pids.json").read_text())["tracker"], signal.SIGKILL)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1 and "tracker" in err, err
+    assert _shm_files() - before == set()
+
+
+INTRUDER = """
+import rclpy
+from nav_msgs.msg import Odometry
+rclpy.init()
+node = rclpy.create_node("intruder")
+node.create_publisher(Odometry, "debris/state", 10)
+print("up", flush=True)
+rclpy.spin(node)
+"""
+
+
+def test_a_second_graph_on_the_domain_is_named_and_the_run_stopped(tmp_path, cli):
+    """A node that holds no lock (another host's graph, say) publishes debris/state on the
+    domain: the run stops within seconds of discovering it (the propagator refuses to step,
+    the orchestrator and the recorder refuse as well), one line naming it, exit 1."""
+    d = _free_id()
+    script = tmp_path / "intruder.py"
+    script.write_text(INTRUDER)
+    intruder = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True,
+                                env=orchestrator.node_env(d, tmp_path / "ros"))
+    try:
+        assert intruder.stdout.readline().strip() == "up"
+        out = tmp_path / "r"
+        t0 = time.monotonic()
+        proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out",
+                   str(out), "--domain-id", str(d), "--quiet")
+        _, err = proc.communicate(timeout=90)
+        assert time.monotonic() - t0 < 30.0
+    finally:
+        intruder.kill()
+        intruder.communicate()
+    line = err.strip().splitlines()[0]
+    assert proc.returncode == 1 and line.startswith("laser-station: error: "), err
+    assert len(line) <= 300 and "/intruder" in line and f"ROS domain {d}" in line, err
+    if (out / "summary.json").exists():  # none if it stopped before the bag's first step
+        assert json.loads((out / "summary.json").read_text())["interrupted"] is True
+
+
+def test_a_cold_numba_cache_only_slows_the_start(tmp_path, cli):
+    """Every kernel compiled anew (an empty NUMBA_CACHE_DIR: about 11 s of CPU before the
+    nodes exist): the run completes, exit 0; the silence watchdog counts from the connection."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in SHORT), []), "--out",
+               str(tmp_path / "cold"), "--quiet",
+               "--no-record", env=env)
+    _, err = proc.communicate(timeout=240)
+    assert proc.returncode == 0, err
+    assert json.loads((tmp_path / "cold" / "summary.json").read_text())["deorbited"] is True
+    assert list((tmp_path / "numba").rglob("*.nbi"))  # it did compile into the empty cache
+
+
+def test_a_role_that_never_answers_is_named_not_taken_for_silence(tmp_path, cli):
+    """An extra force node that never starts (`--replace srp="sleep 300"`), a missing
+    `--external foo`, and an extra force node on the graph that never answers: each run ends
+    with one line naming the role or node and its topic, exit 1, within a bounded time
+    (the connection's 60 s, the answer's 5 s), never 'fell silent'. The three run at once."""
+    mute = f"{sys.executable} {ROOT / 'test' / 'e2e' / 'bad_force_node.py'} mute srp/force"
+    cases = {"sleep": (["--replace", "srp=sleep 300"], "srp (srp/force)", 55.0, 90.0),
+             "external": (["--external", "foo"], "foo (foo/force)", 55.0, 90.0),
+             "mute": (["--replace", f"srp={mute}"], "srp/force (publisher: /mute_force)",
+                      4.0, 30.0)}
+    procs, t0 = {}, time.monotonic()
+    for name, (args, _, _, _) in cases.items():
+        procs[name] = cli("run", str(DEFAULT), *sum((["--set", x] for x in SHORT), []),
+                          "--out", str(tmp_path / name), "--quiet", "--no-record", *args)
+    ended = {}
+    while len(ended) < len(procs):
+        for name, p in procs.items():
+            if name not in ended and p.poll() is not None:
+                ended[name] = time.monotonic() - t0
+        assert time.monotonic() - t0 < 120.0, ended
+        time.sleep(0.2)
+    for name, p in procs.items():
+        _, err = p.communicate()
+        lines = err.strip().splitlines()
+        _, fragment, least_s, most_s = cases[name]
+        assert p.returncode == 1 and len(lines) == 1 and len(lines[0]) <= 300, (name, lines)
+        assert fragment in lines[0] and "fell silent" not in lines[0], (name, lines)
+        assert least_s < ended[name] < most_s, (name, ended[name], lines)

@@ -1,8 +1,8 @@
 """The time series' memory bound (issue 13: ``integrator.step_s=0.001`` kept every step in
 memory until MemoryError): ``output.max_rows`` caps the rows kept, the figures stay the run's."""
 
-from pathlib import Path
 import json
+from pathlib import Path
 import subprocess
 import sys
 
@@ -18,8 +18,9 @@ DEFAULT = ROOT / "config" / "default.yaml"
 
 def _offer(rec, n):
     for k in range(n):
-        rec.add(k * 1_000_000_000, np.array([7.0e6 + k, 0.0, 0.0, 0.0, 7.5e3, 0.0]), [(0.0, 0.0, 0.0, False, np.zeros(3))],
-                np.zeros(3), None, active=True)
+        y = np.array([7.0e6 + k, 0.0, 0.0, 0.0, 7.5e3, 0.0])
+        rec.add(k * 1_000_000_000, y, [(0.0, 0.0, 0.0, False, np.zeros(3))], np.zeros(3),
+                None, active=True)
 
 
 def test_rows_never_exceed_the_bound_and_keep_the_ends():

@@ -25,11 +25,16 @@ import yaml
 from laser_station.ros import contract
 from laser_station.scenario import NULL_WITH_CATALOG, SECTIONS, Scenario, build_scenario
 
-#: What the graph says for a publisher whose node it does not know by name yet.
-UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
-
 # Exit status of a node process: 0 finished, 1 failed, 3 refused a peer's message.
 EXIT_OK, EXIT_FAILED, EXIT_REFUSED = 0, 1, 3
+
+#: The node name rmw gives an endpoint before the graph has learnt its node's name (a
+#: moment after the endpoint itself), and how error messages call such a node.
+UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
+UNNAMED = "a node not yet named"
+#: How long a publisher without a node name is waited for before it is reported unnamed: the
+#: graph learns names within a fraction of a second (measured: 0.1 s on one host) [s].
+UNNAMED_GRACE_s = 2.0
 
 
 def _descriptor(f, section: str) -> ParameterDescriptor:
@@ -209,8 +214,16 @@ class ScenarioNode(Node):
             n += self.bus.local_subscribers(self.resolve_topic_name(topic_name))
         return n
 
+    @staticmethod
+    def dds_publisher_count(sub) -> int:
+        """Publishers matched with subscription ``sub`` on DDS; in a composed process, 0 for
+        one the bus serves (no DDS subscription: nothing from outside reaches it)."""
+        dds = getattr(sub, "dds", sub)
+        return 0 if dds is None else dds.get_publisher_count()
+
     def publishers_of(self, topic: str, wait_s: float = 0.0) -> str:
-        """Names of the nodes publishing ``topic`` (for error messages).
+        """Names of the nodes publishing ``topic`` (for error messages; :data:`UNNAMED` for
+        one the graph has not learnt the name of yet).
 
         The graph learns a publisher's endpoint and its node's name apart (discovery): a
         message can arrive before its sender is known by name. ``wait_s`` (s, wall time) waits
@@ -223,7 +236,8 @@ class ScenarioNode(Node):
             if all(i.node_name != UNKNOWN_NODE for i in infos) or time.monotonic() >= end:
                 break
             time.sleep(0.02)
-        names = sorted({f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos})
+        names = sorted({UNNAMED if i.node_name == UNKNOWN_NODE else
+                        f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos})
         return ", ".join(names) if names else "no publisher"
 
     def on_shutdown(self) -> None:
