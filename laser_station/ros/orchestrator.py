@@ -22,6 +22,7 @@ import os
 from pathlib import Path
 import re
 import shlex
+import shutil
 import signal
 import stat
 import subprocess
@@ -399,6 +400,40 @@ def _tail(path: Path, lines: int = 3) -> str:
     return " | ".join([first, *rest][:lines]) if first else ""
 
 
+#: A ``--replace`` command gets SIGTERM once the orchestrator is gone, even SIGKILLed: this
+#: stub sets Linux's parent-death signal (kept across exec) and becomes the command. It runs
+#: Python without site or user paths (about 15 ms); the parent's pid is checked after the
+#: prctl, in case the orchestrator died before it.
+_PARENT_DEATH_STUB = (
+    "import ctypes, os, signal, sys\n"
+    "ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG\n"
+    "if os.getppid() != int(sys.argv[1]):\n"
+    "    os._exit(1)\n"
+    "try:\n"
+    "    os.execvp(sys.argv[2], sys.argv[2:])\n"
+    "except OSError as exc:\n"
+    "    sys.stderr.write(f'cannot run {sys.argv[2]}: {exc.strerror}\\n')\n"
+    "    os._exit(127)\n")
+
+
+def dies_with_parent(cmd: list[str], env: dict) -> list[str]:
+    """``cmd`` started so that it ends with this process (Linux; elsewhere ``cmd`` as it is).
+
+    Raises
+    ------
+    FileNotFoundError
+        The command's program is not found on ``env``'s PATH (said at once, as Popen would).
+    """
+    if not sys.platform.startswith("linux"):
+        return cmd
+    prog = cmd[0]
+    found = (os.access(prog, os.X_OK) and not os.path.isdir(prog) if os.sep in prog
+             else shutil.which(prog, path=env.get("PATH", os.defpath)) is not None)
+    if not found:
+        raise FileNotFoundError(errno.ENOENT, "No such file or directory", prog)
+    return [sys.executable, "-I", "-S", "-c", _PARENT_DEATH_STUB, str(os.getpid()), *cmd]
+
+
 class _Proc:
     """A process started with Popen: a ``--replace`` command, or the composed process
     (``roles``: the nodes it hosts)."""
@@ -654,7 +689,10 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
             if station_args(role):
                 cmd += ["--ros-args", *station_args(role)]
             try:
-                procs.append(_Proc(role, cmd, env, logs / f"{role.replace('/', '.')}.log"))
+                # Ends with this process even when it is SIGKILLed (the built-in nodes watch
+                # their parent themselves; a command of yours need not).
+                procs.append(_Proc(role, dies_with_parent(cmd, env),
+                                   env, logs / f"{role.replace('/', '.')}.log"))
             except OSError as exc:
                 raise RunError(f"cannot start node {role} ({shlex.join(cmd)}): "
                                f"{exc.strerror or exc}") from None

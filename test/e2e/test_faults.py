@@ -158,6 +158,28 @@ def test_nodes_end_with_a_sigkilled_orchestrator_and_the_bag_reads(tmp_path, cli
     assert partial.sim_steps > 10
 
 
+def test_a_replace_command_ends_with_a_sigkilled_orchestrator(tmp_path, cli):
+    """A --replace command need not watch its parent: it gets SIGTERM from the kernel when
+    the orchestrator is gone (the parent-death signal), here a plain `sleep` that would have
+    stayed 300 s, and the built-in nodes end beside it."""
+    out = tmp_path / "r"
+    proc = cli("run", str(DEFAULT), "--out", str(out), "--quiet", "--replace",
+               "srp=sleep 300")
+    end = time.monotonic() + 60
+    while not (out / "pids.json").exists() and time.monotonic() < end:
+        time.sleep(0.1)
+    pids = json.loads((out / "pids.json").read_text())
+    assert "srp" in pids and _alive(pids["srp"])
+    with open(f"/proc/{pids['srp']}/cmdline", "rb") as fh:
+        assert fh.read().split(b"\0")[0] == b"sleep"  # the stub became the command
+    proc.kill()
+    proc.communicate(timeout=30)
+    end = time.monotonic() + 20
+    while any(_alive(p) for p in pids.values()) and time.monotonic() < end:
+        time.sleep(0.2)
+    assert not [r for r, p in pids.items() if _alive(p)], "outlived their orchestrator"
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGHUP], ids=["ctrl-c-twice", "sighup"])
 def test_double_ctrl_c_or_sighup_ends_cleanly_with_a_summary(tmp_path, cli, sig):
     out = tmp_path / "i"
