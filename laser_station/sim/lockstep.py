@@ -21,6 +21,7 @@ from typing import Mapping
 import numpy as np
 
 from laser_station.physics.constants import NS_PER_S
+from laser_station.physics.fast import stepping as fast_stepping
 from laser_station.sim.result import Figures
 
 _ZERO3 = np.zeros(3)
@@ -29,6 +30,11 @@ _ZERO3 = np.zeros(3)
 #: How far past the perigee target the located de-orbit step may end (m): the crossing is
 #: located to a microsecond, where any physical force moves the perigee by millimetres.
 PERIGEE_OVERSHOOT_m = 1000.0
+
+#: The ``events`` policy's steps with every laser off run their arithmetic in two compiled
+#: calls (``physics.fast.stepping``), the same numbers as the Python path (a test compares
+#: the two step for step); False keeps every step in Python (for that test).
+COMPILED_COAST = True
 
 #: The ``fixed`` policy's bound on the held forces: the velocity change they make within one
 #: step, relative to the speed. Past it the held force's own change over the step (the drag
@@ -65,7 +71,7 @@ def _mean_norm(a, b) -> float:
 def _norm3(v) -> float:
     """|v| of a 3-vector (scalar arithmetic: numpy's norm costs more on 3 numbers)."""
     x, y, z = v.tolist()
-    return math.sqrt(x ** 2 + y ** 2 + z ** 2)
+    return math.sqrt(x * x + y * y + z * z)
 
 
 def crossing_time_s(t0_s: float, h0_m: float, t1_s: float, h1_m: float,
@@ -272,6 +278,16 @@ class TimeMaster:
         # (stations above epsilon, event values) at the current state, as the last step's end
         # found them: the next step starts from the same numbers
         self._v_end, self._seen = None, None
+        self._coast = None  # the compiled steps' arrays (events policy)
+        pol = propagator.step_policy
+        if COMPILED_COAST and pol.policy != "fixed" and propagator.hold_network is not None:
+            n = len(pol.models)
+            self._coast = {
+                "hist": np.zeros(5), "hist_t": np.zeros(2, dtype=np.int64),
+                "hist_rest": np.zeros((2, 3)), "out": np.zeros(5), "hold_len": 10 + n,
+                "values": np.zeros(2 * n + 1), "looks_at": None, "looks_of": None,
+                "eps": [m.min_elevation_rad for m in pol.models],
+                "sin_eps": np.array([math.sin(m.min_elevation_rad) for m in pol.models])}
         self._observe()
 
     def _observe(self, looks=None, hp_m=None) -> None:
@@ -412,6 +428,8 @@ class TimeMaster:
     def _event_step(self, laser_f, other, beams):
         """(dt_ns, state at its end, the end's values/looks/perigee, the laser hold's parts) of
         the ``events`` policy (``roles.StepPolicy``)."""
+        if self._coast is not None and not any(f[0] or f[1] or f[2] for f in laser_f):
+            return self._coast_step(other)
         prop, pol = self.propagator, self.propagator.step_policy
         t_ns, t_s, y = self.t_ns, self.t_s, self.y
         cap = min(pol.max_ns, self.t_max_ns - t_ns)
@@ -469,8 +487,64 @@ class TimeMaster:
             v0 = self._v_end[1]  # the last step's end values: the same state, looks, perigee
         else:
             v0 = self._values(t_s, y, seen, self._looks, self.ledger.perigee_altitude_m)[0]
-        g0 = [v >= 0.0 for v in v0]
         end = self._values((t_ns + cap) / NS_PER_S, y1, seen)
+        return self._landed(t_s, t_ns, y, hold, parts, seen, v0, cap, y1, end)
+
+    def _coast_step(self, other):
+        """:meth:`_event_step` with every laser off: the step's length, its hold, its end and
+        the event values there from two compiled calls (``fast.stepping``), the same
+        arithmetic as the Python they stand for."""
+        prop, pol = self.propagator, self.propagator.step_policy
+        t_ns, t_s, y = self.t_ns, self.t_s, self.y
+        c = self._coast
+        cap = min(pol.max_ns, self.t_max_ns - t_ns)
+        for tally, (eng_ns, gap_ns, per_pass) in zip(self.ledger.stations.values(),
+                                                       pol.timers):
+            timer = tally.timer_ns(t_ns, False, eng_ns, gap_ns, per_pass)
+            if timer is not None and timer > t_ns:
+                cap = min(cap, timer - t_ns)
+        hist = self._other_prev
+        h, ht, hr = c["hist"], c["hist_t"], c["hist_rest"]
+        if hist is None:
+            h[0] = 0.0
+        else:
+            h[0], ht[0], h[1], hr[0], h[4] = 1.0, hist[0], hist[1], hist[2], hist[4]
+            if hist[3] is None:
+                h[2] = 0.0
+            else:
+                h[2], (ht[1], h[3], hr[1]) = 1.0, hist[3]
+        looks = c["looks_at"] if c["looks_of"] is self._looks else np.array(self._looks)
+        out, hold = c["out"], np.empty(c["hold_len"])
+        cap = fast_stepping.plan_coast(t_ns, t_s, y, other, prop.mass_kg, prop.hold_network,
+                                       h, ht, hr, looks, c["sin_eps"], cap, pol.coarse_ns,
+                                       pol.min_ns, pol.max_ns, pol.drag_rtol, out, hold)
+        kd, shape = float(out[0]), float(out[1])
+        older = None if hist is None or hist[4] != shape else (hist[0], hist[1], hist[2])
+        self._other_prev = (t_ns, kd, out[2:5].copy(), older, shape)
+        seen = [look[0] >= eps for look, eps in zip(self._looks, c["eps"])]
+        self._seen = seen
+        looks_end = np.empty_like(looks)
+        values = c["values"]
+        y1, hp, k = fast_stepping.end_of_coast(
+            (t_ns + cap) / NS_PER_S, t_s, y, cap, hold, prop.hold_network,
+            np.array(seen), self.ledger.reached, self.ledger.target_altitude_m, looks_end,
+            values)
+        if k == 0:
+            return cap, y1, None, []  # advance() reports the failed integration
+        if self._v_end is not None and self._v_end[0] == seen:
+            v0 = self._v_end[1]
+        else:
+            v0 = self._values(t_s, y, seen, self._looks, self.ledger.perigee_altitude_m)[0]
+        looks_list = [tuple(row) for row in looks_end.tolist()]
+        c["looks_at"], c["looks_of"] = looks_end, looks_list
+        end = (values[:k].tolist(), looks_list, hp)
+        return self._landed(t_s, t_ns, y, hold, [], seen, v0, cap, y1, end)
+
+    def _landed(self, t_s, t_ns, y, hold, parts, seen, v0, cap, y1, end):
+        """The step ``cap`` under ``hold`` as it ends (``end``: values, looks, perigee), or
+        cut at the first event inside it."""
+        prop = self.propagator
+        g0 = [v >= 0.0 for v in v0]
         flipped = [i for i, (a, v) in enumerate(zip(g0, end[0])) if a != (v >= 0.0)]
         if not flipped:
             return cap, y1, end, parts

@@ -296,6 +296,10 @@ def test_propagator_node_blames_itself_for_a_failed_integration(ros, monkeypatch
     from laser_station.sim.roles import Propagator
     monkeypatch.setattr(Propagator, "step", lambda self, y, dt, f: np.full(6, np.nan))
     monkeypatch.setattr(Propagator, "step_held", lambda self, t, y, dt, h: np.full(6, np.nan))
+    from laser_station.physics.fast import stepping  # the laser-off steps' own integration
+    real = stepping.end_of_coast
+    monkeypatch.setattr(stepping, "end_of_coast",
+                        lambda *a: (np.full(6, np.nan), *real(*a)[1:2], 0))
     node, laser, drag, states, _ = _propagator(ros)
     diag = ros.listen(contract.DIAGNOSTICS)
     assert ros.spin_until(lambda: states)

@@ -231,7 +231,12 @@ class _NanPropagator:
         return np.full(6, np.nan)
 
 
-def test_time_master_refuses_a_non_finite_force_and_a_failed_integration():
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled coast", "python"])
+def test_time_master_refuses_a_non_finite_force_and_a_failed_integration(compiled,
+                                                                         monkeypatch):
+    from laser_station.physics.fast import stepping
+    from laser_station.sim import lockstep
+    monkeypatch.setattr(lockstep, "COMPILED_COAST", compiled)
     s = load_scenario(None)
     prop = assembly.make_propagator(s)
     tm = TimeMaster(prop, assembly.initial_state(s), 10**12)
@@ -240,6 +245,10 @@ def test_time_master_refuses_a_non_finite_force_and_a_failed_integration():
         tm.advance({"laser": np.zeros(3), "drag": np.array([0.0, np.inf, 0.0])}, ["laser"])
     assert err.value.culprit == "drag" and tm.t_ns == 0 and tm.steps == 0
     bad = TimeMaster(_NanPropagator(prop), assembly.initial_state(s), 10**12)
+    # The compiled steps integrate in the kernel: it fails the way the integrator does.
+    real = stepping.end_of_coast
+    monkeypatch.setattr(stepping, "end_of_coast",
+                        lambda *a: (np.full(6, np.nan), *real(*a)[1:2], 0))
     with pytest.raises(StepError, match="non-finite state") as err:
         bad.advance({"laser": np.zeros(3), "drag": np.zeros(3)}, ["laser"])
     assert err.value.culprit is None and np.all(np.isfinite(bad.y))
