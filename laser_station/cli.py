@@ -60,6 +60,10 @@ def build_parser() -> argparse.ArgumentParser:
                    "--external roles still run as their own processes beside it")
     p.add_argument("--domain-id", type=int, default=None,
                    help="ROS_DOMAIN_ID (default: a unique id for this run)")
+    p.add_argument("--connect-timeout", type=float, default=60.0, metavar="SECONDS",
+                   help="how long every role may take to appear on the graph before the run "
+                   "stops naming the missing ones (default 60; longer for nodes on other "
+                   "hosts started by hand)")
     p.add_argument("--no-record", action="store_true", help="no bag (summary only)")
     p.add_argument("--record", default=None, metavar="all|passes",
                    help="the bag's lockstep steps: all, or passes (those the time series "
@@ -401,6 +405,9 @@ def _run(args) -> int:
     if args.record is not None and args.no_record:
         raise ScenarioError(f"--record {args.record} with --no-record; expected one of them")
     replace, extra = _replace_commands(args.replace), []
+    if not 0.0 < args.connect_timeout <= 86400.0:
+        raise ScenarioError(f"--connect-timeout {args.connect_timeout:g}; expected "
+                            "0 < SECONDS <= 86400")
 
     def is_force_role(role):  # neither built in nor a station's tracker or laser
         return (role not in orchestrator.BUILTIN_ROLES
@@ -425,6 +432,7 @@ def _run(args) -> int:
                                    replace=replace, external=args.external,
                                    extra_force_topics=extra, record_mode=args.record,
                                    composed=args.composed, viz=not args.no_viz,
+                                   connect_timeout_s=args.connect_timeout,
                                    progress=lambda t, hp_km, n: bar.update(t, hp_km * 1e3, n))
     except orchestrator.DomainTakenError as exc:  # refused before anything started
         _error(exc)

@@ -481,10 +481,14 @@ def test_a_role_that_never_answers_is_named_not_taken_for_silence(tmp_path, cli)
     """An extra force node that never starts (`--replace srp="sleep 300"`), a missing
     `--external foo`, and an extra force node on the graph that never answers: each run ends
     with one line naming the role or node and its topic, exit 1, within a bounded time
-    (the connection's 60 s, the answer's 5 s), never 'fell silent'. The three run at once."""
+    (the connection's --connect-timeout, 12 s here, 60 s by default; the answer's 5 s), never
+    'fell silent'. The three run at once."""
     mute = f"{sys.executable} {ROOT / 'test' / 'e2e' / 'bad_force_node.py'} mute srp/force"
-    cases = {"sleep": (["--replace", "srp=sleep 300"], "srp (srp/force)", 55.0, 90.0),
-             "external": (["--external", "foo"], "foo (foo/force)", 55.0, 90.0),
+    wait = ["--connect-timeout", "12"]
+    cases = {"sleep": (["--replace", "srp=sleep 300", *wait],
+                       "graph not connected after 12 s: no srp (srp/force)", 11.0, 45.0),
+             "external": (["--external", "foo", *wait],
+                          "graph not connected after 12 s: no foo (foo/force)", 11.0, 45.0),
              "mute": (["--replace", f"srp={mute}"], "srp/force (publisher: /mute_force)",
                       4.0, 30.0)}
     procs, t0 = {}, time.monotonic()
