@@ -15,7 +15,7 @@ Lockstep at step k (time ``t_k``, state ``y_k``):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import math
 from typing import NamedTuple
 
@@ -25,6 +25,7 @@ from laser_station.physics import fast
 from laser_station.physics.atmosphere import NrlmsisPoint, SpaceWeather
 from laser_station.physics.constants import OMEGA_EARTH_GMST_rad_s
 from laser_station.physics.engagement import EngagementPolicy
+from laser_station.physics.fast import stepping as fast_stepping
 from laser_station.physics.frames import EarthRotation, ecef_to_geodetic_bowring
 from laser_station.physics.laser import laser_force_N
 from laser_station.physics.pulsed import PulsedLaser, TargetHeat
@@ -335,6 +336,7 @@ class StepPolicy:
     drag_rtol: float = 1.0e-3
     min_ns: int = 1_000_000_000
     timers: list = None
+    _reach_args: tuple = field(default=None, init=False, repr=False, compare=False)
 
     def looks(self, t_s: float, y: np.ndarray) -> list[tuple]:
         """``fast.look`` of every station at (t_s, y): (elevation, range, range rate, |v_rel|)."""
@@ -368,37 +370,15 @@ class StepPolicy:
         perigee plus the highest station's), so the time to close that distance bounds it
         too. Times 0.9 for the speed's change, and never less than ``min_ns``.
         """
-        x, yy, z, vx, vy, vz = y.tolist()
-        mu = self.models[0].mu_m3_s2
-        rn = math.sqrt(x * x + yy * yy + z * z)
-        energy = 0.5 * (vx * vx + vy * vy + vz * vz) - mu / rn
-        hx, hy, hz = yy * vz - z * vy, z * vx - x * vz, x * vy - yy * vx
-        a = -mu / (2.0 * energy) if energy < 0.0 else math.inf
-        e = math.sqrt(max(0.0, 1.0 + 2.0 * energy * (hx * hx + hy * hy + hz * hz) / (mu * mu)))
-        r_apo = a * (1.0 + e) if e < 1.0 else math.inf
-        r_peri = a * (1.0 - e) if e < 1.0 else rn
-        r_station = 6.387e6
-        v_max = math.sqrt(max(mu * (2.0 / r_peri - 1.0 / a), 0.0)) + \
-            OMEGA_EARTH_GMST_rad_s * r_station
-        h_min_m = max(rn - 6.4e6, 1.0e4)
-        best = self.max_ns
-        for model, (el_rad, range_m, _, vrel_m_s) in zip(self.models, looks):
-            gap = model.min_elevation_rad - el_rad
-            if gap <= 0.0:
-                continue
-            dt = gap / (vrel_m_s / range_m + OMEGA_EARTH_GMST_rad_s)
-            low = dt
-            for _ in range(3):
-                r_min = max(range_m - vrel_m_s * dt, h_min_m)
-                dt = gap / (vrel_m_s / r_min + OMEGA_EARTH_GMST_rad_s)
-                low = min(low, dt)
-            if math.isfinite(r_apo):
-                sin_e = math.sin(model.min_elevation_rad)
-                rho_max = math.sqrt(r_apo * r_apo - r_station * r_station * (1.0 - sin_e * sin_e))
-                rho_max -= r_station * sin_e
-                low = max(low, (range_m - rho_max) / v_max)
-            best = min(best, max(self.min_ns, int(0.9 * low * 1e9)))
-        return best
+        if self._reach_args is None:
+            # The compiled bound (``fast.stepping``, shared with the laser-off steps): the
+            # stations' packed models and sin(epsilon), made once.
+            self._reach_args = (
+                fast.StationNetwork(tuple(self.models)).packed,
+                np.array([math.sin(m.min_elevation_rad) for m in self.models]))
+        net, sin_eps = self._reach_args
+        return fast_stepping.reach_ns(y, np.array(looks, dtype=np.float64), net, sin_eps,
+                                      self.min_ns, self.max_ns)
 
 
 @dataclass

@@ -219,6 +219,15 @@ def plan_coast(t_ns: int, t_s: float, y: np.ndarray, other_N: np.ndarray, mass_k
                      OMEGA_EARTH_GMST_rad_s, out, hold))
 
 
+def reach_ns(y: np.ndarray, looks: np.ndarray, P: np.ndarray, sin_eps: np.ndarray,
+             min_ns: int, max_ns: int) -> int:
+    """``roles.StepPolicy.reach_ns`` (its docstring has the bound): a step (ns) within which
+    no station below its epsilon can reach it; ``looks`` (n, 4) as :func:`plan_coast`'s,
+    ``P`` the stations' packed network, ``sin_eps`` their sin(epsilon)."""
+    return int(_reach_ns(y, P[_I_MU], looks, P, sin_eps, min_ns, max_ns,
+                         OMEGA_EARTH_GMST_rad_s))
+
+
 def end_of_coast(t1_s: float, t_s: float, y: np.ndarray, cap_ns: int, hold: np.ndarray,
                  P: np.ndarray, seen: np.ndarray, reached: bool, target_m: float,
                  looks_out: np.ndarray, values_out: np.ndarray):
