@@ -369,6 +369,15 @@ def _study(args) -> int:
     return EXIT_FAILED if failed else EXIT_OK
 
 
+def _remove_empty_tree(path: Path) -> None:
+    """Remove ``path`` if it and its sub-folders hold no file (a refused run's folder)."""
+    if not path.is_dir() or any(p.is_file() or p.is_symlink() for p in path.rglob("*")):
+        return
+    for sub in sorted(path.rglob("*"), key=lambda p: -len(p.parts)):
+        sub.rmdir()
+    path.rmdir()
+
+
 def _print_result(result, paths) -> None:
     summary = result.summary()
     summary.pop("scenario")
@@ -435,6 +444,9 @@ def _run(args) -> int:
                                    connect_timeout_s=args.connect_timeout,
                                    progress=lambda t, hp_km, n: bar.update(t, hp_km * 1e3, n))
     except orchestrator.DomainTakenError as exc:  # refused before anything started
+        if args.out is None:  # the folder made for it holds nothing, nor may its parent
+            _remove_empty_tree(Path(out_dir))
+            _remove_empty_tree(Path(out_dir).parent)
         _error(exc)
         return EXIT_USAGE
     except orchestrator.RunError as exc:  # no free id, a lock folder not ours

@@ -338,6 +338,14 @@ def test_a_domain_id_held_by_another_run_is_refused_and_its_lock_removed(tmp_pat
         assert f"ROS domain id {d} is held by another laser_station run" in lines[0], lines
         assert f"(pid {first.pid})" in lines[0], lines
     assert not (tmp_path / "second").exists()
+    # Without --out the folder made for the run (runs/<time>-run) is taken away again.
+    (tmp_path / "cwd").mkdir()
+    res = subprocess.run([sys.executable, "-m", "laser_station.cli", "run", str(DEFAULT),
+                          "--quiet", "--domain-id", str(d)], capture_output=True, text=True,
+                         cwd=tmp_path / "cwd", timeout=120,
+                         env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert res.returncode == 2 and "is held by another" in res.stderr, res.stderr
+    assert _files(tmp_path / "cwd") == [], _files(tmp_path / "cwd")
     assert first.poll() is None  # the holder runs on, untouched
     first.send_signal(signal.SIGINT)
     _, err = first.communicate(timeout=60)
