@@ -326,6 +326,10 @@ def check(role: str, command: str | None, s: Scenario, *, domain_id: int | None 
     if role in ("propagator", "recorder"):
         raise ValueError(f"check-node checks a tracker, laser, drag or extra force node, not "
                          f"the {role}")
+    if not orchestrator.ROLE_NAME.fullmatch(role):  # it names the node's topic and log file
+        raise ValueError(f"role {role[:60]!r}: expected a ROS name (letters, digits and _, "
+                         "starting with a letter, at most 63), or STATION/tracker, "
+                         "STATION/laser")
     domain_id, lock = orchestrator.claim_domain_id(domain_id)
     try:
         work = Path(tempfile.mkdtemp(prefix="laser_station_check_"))
@@ -392,6 +396,14 @@ def _check_in(work: Path, role: str, command: str | None, s: Scenario, domain_id
     return violations
 
 
+def _error(exc) -> None:
+    """One line of at most 300 characters, as the command line's own errors
+    (``cli._error``)."""
+    from laser_station.scenario import cut_text
+    prefix = "laser-station: error: "
+    print(prefix + cut_text(str(exc), 300 - len(prefix) - 3), file=sys.stderr)
+
+
 def main(role: str, command: str | None, s: Scenario, domain_id: int | None,
          timeout_s: float) -> int:
     """The command line's body: print each violation, or "conforms"; 0 conforms, 1 not."""
@@ -400,10 +412,10 @@ def main(role: str, command: str | None, s: Scenario, domain_id: int | None,
         violations = check(role, command, s, domain_id=domain_id, timeout_s=timeout_s,
                            log=lambda text: print(text, file=sys.stderr))
     except (ValueError, orchestrator.DomainTakenError) as exc:
-        print(f"laser-station: error: {exc}", file=sys.stderr)
+        _error(exc)
         return 2
     except orchestrator.RunError as exc:  # a command that cannot start, an unclosed quote
-        print(f"laser-station: error: {exc}", file=sys.stderr)
+        _error(exc)
         return 1
     except KeyboardInterrupt:  # the node is stopped and the check's folder removed
         print(f"laser-station: check-node {role}: interrupted", file=sys.stderr)

@@ -202,6 +202,9 @@ def test_double_ctrl_c_or_sighup_ends_cleanly_with_a_summary(tmp_path, cli, sig)
     (["run", "--replace", "../../../evil=true"], "role '../../../evil': expected a ROS name", 2),
     (["run", "--replace", "drag=python 'x"], "No closing quotation", 1),
     (["check-node", "tracker", "no_such_command_here {params}"], "cannot start", 1),
+    (["check-node", "tracker", "n" * 400 + " {params}"], "cannot start", 1),
+    (["check-node", "r" * 400, "true {params}"], "expected a ROS name", 2),
+    (["check-node", "../evil", "true {params}"], "expected a ROS name", 2),
 ])
 def test_bad_commands_and_roles_are_one_line(tmp_path, args, fragment, code):
     """A role that would write outside --out, an unclosed quote, a command that does not
