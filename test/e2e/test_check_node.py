@@ -28,28 +28,56 @@ BAD_TRACKER = f"{PY} {ROOT}/test/e2e/bad_tracker_node.py"
 NEEDS = {EXAMPLES["laser"]: ["--set", "laser.model=pulsed"]}
 
 
-def check_node(role, command, offset):
+def _start(role, command, offset):
     args = [PY, "-m", "laser_station.cli", "check-node", role]
     if command:
         args += [command, *NEEDS.get(command, [])]
-    return subprocess.run(args + ["--domain-id", str(_BASE + offset)], capture_output=True,
-                          text=True, cwd=ROOT, timeout=180)
+    return subprocess.Popen(args + ["--domain-id", str(_BASE + offset)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, cwd=ROOT)
 
 
-@pytest.mark.parametrize("role, command, offset", [
-    ("tracker", None, 3), ("laser", None, 4), ("drag", None, 5),
-    ("tracker", EXAMPLES["tracker"], 6), ("laser", EXAMPLES["laser"], 7),
-    ("srp", EXAMPLES["srp"], 8)])
-def test_conforms(role, command, offset):
-    proc = check_node(role, command, offset)
+CONFORMING = [("tracker", None, 3), ("laser", None, 4), ("drag", None, 5),
+              ("tracker", EXAMPLES["tracker"], 6), ("laser", EXAMPLES["laser"], 7),
+              ("srp", EXAMPLES["srp"], 8)]
+BROKEN = [("drag", f"{BAD} nan", 9), ("drag", f"{BAD} frame", 10),
+          ("tracker", f"{BAD_TRACKER} nan", 12), ("tracker", f"{BAD_TRACKER} inf", 13),
+          ("tracker", f"{BAD_TRACKER} frame", 14)]
+
+
+@pytest.fixture(scope="module")
+def checked():
+    """Every check of this module's tables, run at once (each one spends most of its seven
+    seconds waiting on the graph; one after the other they took about 80 s): (role, command,
+    offset) -> the finished process."""
+    procs = {case: _start(*case) for case in CONFORMING + BROKEN}
+    done = {}
+    try:
+        for case, p in procs.items():
+            out, err = p.communicate(timeout=180)
+            done[case] = subprocess.CompletedProcess(p.args, p.returncode, out, err)
+    finally:
+        for p in procs.values():
+            if p.poll() is None:
+                p.kill()
+                p.communicate()
+    return done
+
+
+def check_node(checked, role, command, offset):
+    return checked[(role, command, offset)]
+
+
+@pytest.mark.parametrize("role, command, offset", CONFORMING)
+def test_conforms(role, command, offset, checked):
+    proc = check_node(checked, role, command, offset)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert proc.stdout.strip().splitlines()[-1] == f"{role}: conforms"
 
 
 @pytest.mark.parametrize("mode, fragment, offset", [("nan", "non-finite force", 9),
                                                     ("frame", "frame_id 'map'", 10)])
-def test_broken_node_does_not_conform(mode, fragment, offset):
-    proc = check_node("drag", f"{BAD} {mode}", offset)
+def test_broken_node_does_not_conform(mode, fragment, offset, checked):
+    proc = check_node(checked, "drag", f"{BAD} {mode}", offset)
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert fragment in proc.stdout and "violation: drag/force" in proc.stdout, proc.stdout
     assert "contract violation(s)" in proc.stdout.splitlines()[-1]
@@ -60,9 +88,9 @@ def test_broken_node_does_not_conform(mode, fragment, offset):
      12),
     ("inf", "non-finite line of sight pose.pose.position = (inf, 0, 0) m", 13),
     ("frame", "frame_id 'map', expected 'eci'", 14)])
-def test_broken_tracker_does_not_conform(mode, fragment, offset):
+def test_broken_tracker_does_not_conform(mode, fragment, offset, checked):
     """Always NaN (no track even at culmination), an infinite line of sight, frame "map"."""
-    proc = check_node("tracker", f"{BAD_TRACKER} {mode}", offset)
+    proc = check_node(checked, "tracker", f"{BAD_TRACKER} {mode}", offset)
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert fragment in proc.stdout and "violation: tracker/track" in proc.stdout, proc.stdout
     assert "tracker: " in proc.stdout.splitlines()[-1] and "contract violation(s)" in \

@@ -259,23 +259,46 @@ def _error_line(err: str) -> str:
     return lines[0]
 
 
-@pytest.mark.parametrize("mode, problem, offset", [
+BAD_TRACKS = [
     ("inf", "non-finite line of sight pose.pose.position = (inf, 0, 0) m", 10),
     ("frame", "header.frame_id 'map', expected 'eci'", 11),
     ("late", "header.stamp 1 ns is no debris/state's stamp (the step's state is stamped 0 ns): "
              "copy the state's stamp", 12),
     ("early", "header.stamp -1 ns is no debris/state's stamp (the step's state is stamped 0 "
               "ns)", 13),
-])
-def test_a_bad_track_stops_the_run_at_once_naming_the_tracker(tmp_path, cli, mode, problem,
+]
+
+
+@pytest.fixture(scope="module")
+def bad_track_runs(tmp_path_factory):
+    """The runs of BAD_TRACKS, all at once (one after the other they took about 27 s):
+    mode -> (its folder, exit status, stderr)."""
+    root = tmp_path_factory.mktemp("bad_tracks")
+    procs = {mode: subprocess.Popen(
+        [sys.executable, "-m", "laser_station.cli", "run", str(DEFAULT), *SMALL, "--replace",
+         f"tracker={BAD_TRACKER} {mode}", "--out", str(root / mode), "--domain-id",
+         str(_BASE + offset), "--quiet"], cwd=ROOT, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True) for mode, _, offset in BAD_TRACKS}
+    done = {}
+    try:
+        for mode, p in procs.items():
+            _, err = p.communicate(timeout=180)
+            done[mode] = (root / mode, p.returncode, err)
+    finally:
+        for p in procs.values():
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+                p.communicate(timeout=30)
+    return done
+
+
+@pytest.mark.parametrize("mode, problem, offset", BAD_TRACKS)
+def test_a_bad_track_stops_the_run_at_once_naming_the_tracker(bad_track_runs, mode, problem,
                                                                offset):
     """The laser node refuses the first bad track (exit 3): the run's error line names the
     topic, the tracker, the field and the value; the propagator never times out on /laser."""
-    out = tmp_path / mode
-    proc = cli("run", str(DEFAULT), *SMALL, "--replace", f"tracker={BAD_TRACKER} {mode}",
-               "--out", str(out), "--domain-id", str(_BASE + offset), "--quiet")
-    _, err = proc.communicate(timeout=120)
-    assert proc.returncode == orchestrator.EXIT_FAILED, err
+    out, code, err = bad_track_runs[mode]
+    assert code == orchestrator.EXIT_FAILED, err
     line = _error_line(err)
     assert line.startswith("laser-station: error: node laser exited with status 3 during the "
                            "run: "), line
