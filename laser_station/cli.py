@@ -7,6 +7,7 @@ import json
 import logging
 import os
 from pathlib import Path
+import signal
 import sys
 import time
 
@@ -14,7 +15,7 @@ from laser_station.scenario import ScenarioError, cut_text, load_scenario, schem
 
 log = logging.getLogger("laser_station")
 
-EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
 def _add_scenario(p: argparse.ArgumentParser,
@@ -258,6 +259,9 @@ def main(argv: list[str] | None = None) -> int:
             return _reproduce(args)
         if args.command in ("sweep", "montecarlo"):
             return _study(args)
+    except KeyboardInterrupt:  # Ctrl-C outside a run's own handling: one line, no traceback
+        print("laser-station: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except ScenarioError as exc:
         _error(exc)
         return EXIT_USAGE
@@ -294,7 +298,7 @@ def _simulate(args) -> int:
                   f"on {day.isoformat()} (UTC) at that day's activity, without the diurnal, "
                   "latitudinal and day-to-day variation that simulate integrates "
                   "(docs/atmosphere.md)")
-    return EXIT_FAILED if result.interrupted else EXIT_OK
+    return EXIT_INTERRUPTED if result.interrupted else EXIT_OK
 
 
 def _study(args) -> int:
@@ -405,6 +409,18 @@ def _check_record(record: str | None) -> None:
 
 
 def _run(args) -> int:
+    # Ctrl-C, SIGTERM or SIGHUP while this process starts (rclpy's import, its init) would
+    # break off inside them with a traceback, or an import error that blames the install:
+    # held back until the orchestrator catches them (a stop request then), or until the end.
+    held = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+    signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        return _run_held(args)
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
+
+
+def _run_held(args) -> int:
     from laser_station.progress import PerigeeProgress
     from laser_station.ros import orchestrator
     from laser_station.sim import output as results

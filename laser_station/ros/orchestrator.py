@@ -836,6 +836,10 @@ def _exit_error(p, role: str | None = None) -> str:
     return f"the composed process ({', '.join(p.roles)}) exited with status {code}: {p.tail()}"
 
 
+#: The signals that stop a run cleanly (Ctrl-C, ``kill``, a closed terminal).
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
 def _catch_stop_signals(requests: list) -> dict:
     """Turn SIGINT/SIGTERM/SIGHUP into a request the run loop sees between two polls.
 
@@ -848,8 +852,11 @@ def _catch_stop_signals(requests: list) -> dict:
     old = {}
     # SIGHUP too: a closed terminal stops the run like Ctrl-C (the nodes, the bag, the
     # summary), instead of killing the orchestrator and leaving its nodes behind.
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+    for sig in STOP_SIGNALS:
         old[sig] = signal.signal(sig, lambda signum, frame: requests.append(signum))
+    # The command line holds these back while it starts (imports, rclpy): one that came then
+    # arrives now, as a request (and every process started from here gets them unblocked).
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
     return old
 
 

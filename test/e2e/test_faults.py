@@ -180,6 +180,27 @@ def test_a_replace_command_ends_with_a_sigkilled_orchestrator(tmp_path, cli):
     assert not [r for r, p in pids.items() if _alive(p)], "outlived their orchestrator"
 
 
+def test_ctrl_c_while_the_command_starts_is_clean():
+    """Ctrl-C 0.25-0.8 s into `run` (rclpy importing, starting) or `simulate`: it broke off
+    inside the imports with a KeyboardInterrupt traceback, or with rclpy's "The C extension
+    ... isn't present" (exit 1). Now `run` holds the signal back until the orchestrator
+    catches it and stops (exit 130, nothing on stderr with --quiet); `simulate` says
+    "interrupted" in one line (exit 130)."""
+    for cmd, delays in ((["run", str(DEFAULT), "--quiet", "--no-record"], (0.25, 0.5, 0.8)),
+                        (["simulate", str(DEFAULT), "--quiet"], (0.3, 0.6))):
+        for delay in delays:
+            p = subprocess.Popen([sys.executable, "-m", "laser_station.cli", *cmd], cwd=ROOT,
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                 env=dict(os.environ, PYTHONUNBUFFERED="1"))
+            time.sleep(delay)
+            p.send_signal(signal.SIGINT)
+            _, err = p.communicate(timeout=60)
+            where = (cmd[0], delay, err[-600:])
+            assert "Traceback" not in err and "isn't present" not in err, where
+            assert p.returncode == orchestrator.EXIT_INTERRUPTED, where
+            assert len(err.strip().splitlines()) <= 1, where
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGHUP], ids=["ctrl-c-twice", "sighup"])
 def test_double_ctrl_c_or_sighup_ends_cleanly_with_a_summary(tmp_path, cli, sig):
     out = tmp_path / "i"
