@@ -11,7 +11,13 @@ import signal
 import sys
 import time
 
-from laser_station.scenario import ScenarioError, cut_text, load_scenario, schema_rows
+from laser_station.scenario import (
+    ScenarioError,
+    cut_text,
+    error_line,
+    load_scenario,
+    schema_rows,
+)
 
 log = logging.getLogger("laser_station")
 
@@ -213,14 +219,9 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-#: An error is one line of at most this many characters (a value in it is cut).
-ERROR_LINE_CHARS = 300
-
-
 def _error(message) -> None:
-    """Print ``laser-station: error: MESSAGE`` as one line of at most ERROR_LINE_CHARS."""
-    prefix = "laser-station: error: "
-    print(prefix + cut_text(message, ERROR_LINE_CHARS - len(prefix) - 3), file=sys.stderr)
+    """Print ``message`` as the one error line (``scenario.error_line``)."""
+    print(error_line(message), file=sys.stderr)
 
 
 def _replace_commands(items) -> dict:

@@ -422,6 +422,17 @@ def _short(value: Any, limit: int = 60) -> str:
     return text if len(text) <= limit else text[:limit] + "..."
 
 
+#: An error is one line of at most this many characters (a value in it is cut).
+ERROR_LINE_CHARS = 300
+
+
+def error_line(message) -> str:
+    """``laser-station: error: MESSAGE`` as one line of at most :data:`ERROR_LINE_CHARS`
+    (what every command prints on stderr when it fails)."""
+    prefix = "laser-station: error: "
+    return prefix + cut_text(message, ERROR_LINE_CHARS - len(prefix) - 3)
+
+
 def cut_text(text, limit: int = 120) -> str:
     """A name, a path or a message on one line, cut to ``limit`` characters: the one helper
     that keeps every error line short (the scenario's, a bag's, a study's)."""

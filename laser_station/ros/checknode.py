@@ -397,11 +397,8 @@ def _check_in(work: Path, role: str, command: str | None, s: Scenario, domain_id
 
 
 def _error(exc) -> None:
-    """One line of at most 300 characters, as the command line's own errors
-    (``cli._error``)."""
-    from laser_station.scenario import cut_text
-    prefix = "laser-station: error: "
-    print(prefix + cut_text(str(exc), 300 - len(prefix) - 3), file=sys.stderr)
+    from laser_station.scenario import error_line
+    print(error_line(exc), file=sys.stderr)
 
 
 def main(role: str, command: str | None, s: Scenario, domain_id: int | None,

@@ -286,7 +286,6 @@ class TimeMaster:
                 "hist": np.zeros(5), "hist_t": np.zeros(2, dtype=np.int64),
                 "hist_rest": np.zeros((2, 3)), "out": np.zeros(5), "hold_len": 10 + n,
                 "values": np.zeros(2 * n + 1), "looks_at": None, "looks_of": None,
-                "eps": [m.min_elevation_rad for m in pol.models],
                 "sin_eps": np.array([math.sin(m.min_elevation_rad) for m in pol.models])}
         self._observe()
 
@@ -472,23 +471,36 @@ class TimeMaster:
                                      for b, f in zip(beams, laser_f)):
             cap = min(cap, pol.fine_ns)  # a pulsed laser's scale is held over the step
         cap = min(cap, pol.reach_ns(self._looks, y))
-        for tally, f, (eng_ns, gap_ns, per_pass) in zip(self.ledger.stations.values(), laser_f,
-                                                         pol.timers):
-            timer = tally.timer_ns(t_ns, bool(f[0] or f[1] or f[2]), eng_ns, gap_ns, per_pass)
-            if timer is not None and timer > t_ns:
-                cap = min(cap, timer - t_ns)
+        cap = self._timer_cap(cap, [bool(f[0] or f[1] or f[2]) for f in laser_f])
         hold, parts = prop.hold(t_s, y, laser_f, kd, kd_rate, shape, rest, rest_rate)
         y1 = prop.step_held(t_s, y, cap, hold)
         if not math.isfinite(sum(y1.tolist())):
             return cap, y1, None, parts  # advance() reports the failed integration
-        seen = [look[0] >= m.min_elevation_rad for m, look in zip(pol.models, self._looks)]
-        self._seen = seen
-        if self._v_end is not None and self._v_end[0] == seen:
-            v0 = self._v_end[1]  # the last step's end values: the same state, looks, perigee
-        else:
-            v0 = self._values(t_s, y, seen, self._looks, self.ledger.perigee_altitude_m)[0]
+        seen, v0 = self._start_values()
         end = self._values((t_ns + cap) / NS_PER_S, y1, seen)
         return self._landed(t_s, t_ns, y, hold, parts, seen, v0, cap, y1, end)
+
+    def _timer_cap(self, cap: int, firing) -> int:
+        """``cap`` (ns) shortened to the first policy timer of any station (its engagement's
+        end, its gap's end); ``firing``: each station's laser force of the step is not zero."""
+        t_ns = self.t_ns
+        for tally, on, (eng_ns, gap_ns, per_pass) in zip(self.ledger.stations.values(), firing,
+                                                          self.propagator.step_policy.timers):
+            timer = tally.timer_ns(t_ns, on, eng_ns, gap_ns, per_pass)
+            if timer is not None and timer > t_ns:
+                cap = min(cap, timer - t_ns)
+        return cap
+
+    def _start_values(self):
+        """(stations above epsilon, event values) at the step's start: the last step's end
+        values when the same stations see the debris (the same state, looks and perigee)."""
+        models = self.propagator.step_policy.models
+        seen = [look[0] >= m.min_elevation_rad for m, look in zip(models, self._looks)]
+        self._seen = seen
+        if self._v_end is not None and self._v_end[0] == seen:
+            return seen, self._v_end[1]
+        return seen, self._values(self.t_s, self.y, seen, self._looks,
+                                  self.ledger.perigee_altitude_m)[0]
 
     def _coast_step(self, other):
         """:meth:`_event_step` with every laser off: the step's length, its hold, its end and
@@ -497,12 +509,7 @@ class TimeMaster:
         prop, pol = self.propagator, self.propagator.step_policy
         t_ns, t_s, y = self.t_ns, self.t_s, self.y
         c = self._coast
-        cap = min(pol.max_ns, self.t_max_ns - t_ns)
-        for tally, (eng_ns, gap_ns, per_pass) in zip(self.ledger.stations.values(),
-                                                       pol.timers):
-            timer = tally.timer_ns(t_ns, False, eng_ns, gap_ns, per_pass)
-            if timer is not None and timer > t_ns:
-                cap = min(cap, timer - t_ns)
+        cap = self._timer_cap(min(pol.max_ns, self.t_max_ns - t_ns), [False] * len(pol.models))
         hist = self._other_prev
         h, ht, hr = c["hist"], c["hist_t"], c["hist_rest"]
         if hist is None:
@@ -521,8 +528,7 @@ class TimeMaster:
         kd, shape = float(out[0]), float(out[1])
         older = None if hist is None or hist[4] != shape else (hist[0], hist[1], hist[2])
         self._other_prev = (t_ns, kd, out[2:5].copy(), older, shape)
-        seen = [look[0] >= eps for look, eps in zip(self._looks, c["eps"])]
-        self._seen = seen
+        seen, v0 = self._start_values()
         looks_end = np.empty_like(looks)
         values = c["values"]
         y1, hp, k = fast_stepping.end_of_coast(
@@ -531,10 +537,6 @@ class TimeMaster:
             values)
         if k == 0:
             return cap, y1, None, []  # advance() reports the failed integration
-        if self._v_end is not None and self._v_end[0] == seen:
-            v0 = self._v_end[1]
-        else:
-            v0 = self._values(t_s, y, seen, self._looks, self.ledger.perigee_altitude_m)[0]
         looks_list = [tuple(row) for row in looks_end.tolist()]
         c["looks_at"], c["looks_of"] = looks_end, looks_list
         end = (values[:k].tolist(), looks_list, hp)

@@ -6,10 +6,12 @@ computing beside every later test on CI's two cores and starve them. ``cli`` sta
 (the orchestrator stops its nodes), SIGKILL after 20 s (its launcher then stops the nodes).
 """
 
+import os
 from pathlib import Path
 import signal
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -36,3 +38,22 @@ def cli():
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.communicate()
+
+
+@pytest.fixture
+def silence():
+    """``silence(proc, pid)``: SIGSTOP the node ``pid`` (alive, but silent) and wait for the
+    run ``proc`` to end; the node is resumed whatever happens. Returns (seconds from the stop
+    to the run's end, the run's stderr)."""
+    def stop_and_wait(proc, pid: int, timeout_s: float = 60.0):
+        os.kill(pid, signal.SIGSTOP)
+        t0 = time.monotonic()
+        try:
+            _, err = proc.communicate(timeout=timeout_s)
+        finally:
+            try:
+                os.kill(pid, signal.SIGCONT)
+            except ProcessLookupError:
+                pass
+        return time.monotonic() - t0, err
+    return stop_and_wait

@@ -327,7 +327,7 @@ def test_a_bad_track_stops_the_run_at_once_naming_the_tracker(bad_track_runs, mo
     assert "no answer to step" not in (out / "logs" / "propagator.log").read_text()
 
 
-def test_a_stopped_tracker_is_named_not_the_laser(tmp_path, cli):
+def test_a_stopped_tracker_is_named_not_the_laser(tmp_path, cli, silence):
     """SIGSTOP: the tracker is alive but silent; the laser waits for its track. The
     propagator's timeout names the tracker first, with the stamp it never sent."""
     out = tmp_path / "stopped"
@@ -336,16 +336,8 @@ def test_a_stopped_tracker_is_named_not_the_laser(tmp_path, cli):
     _wait_stepping(proc, out / "logs" / "propagator.log")
     time.sleep(1.0)
     pids = json.loads((out / "pids.json").read_text())
-    os.kill(pids["tracker"], signal.SIGSTOP)
-    t0 = time.monotonic()
-    try:
-        _, err = proc.communicate(timeout=60)
-    finally:
-        try:
-            os.kill(pids["tracker"], signal.SIGCONT)
-        except ProcessLookupError:
-            pass
-    assert time.monotonic() - t0 < 20.0
+    ended_s, err = silence(proc, pids["tracker"])
+    assert ended_s < 20.0
     assert proc.returncode == orchestrator.EXIT_FAILED, err
     line = _error_line(err)
     assert "node propagator exited with status 1" in line, line

@@ -187,7 +187,7 @@ def test_two_parallel_runs_do_not_interfere(tmp_path, cli):
         assert same(summary["deorbit_time_s"], sim.deorbit_time_s)
 
 
-def test_silent_node_is_named_within_seconds(tmp_path, cli):
+def test_silent_node_is_named_within_seconds(tmp_path, cli, silence):
     out = tmp_path / "silent"
     proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out", str(out),
                "--domain-id", str(domain(10)), "--quiet")
@@ -196,16 +196,8 @@ def test_silent_node_is_named_within_seconds(tmp_path, cli):
     pids = json.loads((out / "pids.json").read_text())
     for pid in pids.values():  # UDP only: no node holds a port of Fast DDS's shared memory
         assert transport.shared_memory_ports(pid) == [], pid
-    os.kill(pids["drag"], signal.SIGSTOP)  # alive, but silent
-    t0 = time.monotonic()
-    try:
-        _, err = proc.communicate(timeout=60)
-    finally:
-        try:
-            os.kill(pids["drag"], signal.SIGCONT)
-        except ProcessLookupError:
-            pass
-    assert time.monotonic() - t0 < 20.0
+    ended_s, err = silence(proc, pids["drag"])  # alive, but silent
+    assert ended_s < 20.0
     assert proc.returncode != 0
     assert "drag/force" in err and "/drag" in err, err
     assert report.result_from_bag(out / "bag").interrupted
