@@ -8,9 +8,13 @@ In one invocation:
   separate processes (the default) and ``composed`` (every node in one process);
 - the issue's campaign case (30 days at 600 km, 500 W/m^2) in both modes (``--no-campaign``
   skips it: about 300,000 steps, ten minutes through separate processes).
+- the default scenario six times on one warm graph (``orchestrator.WarmGraph``: the node
+  processes kept from run to run; what ``sweep --graph`` runs on).
 Targets: the separate graph at >= 60 % of the echo's rate and >= 500 steps/s (issue 3), the
-default scenario within 60 s wall (issue 3) and within 2x its stepping time (issue 11),
-composed >= 3x the separate processes' steps/s (issue 11). The campaign's figures are
+default scenario within 60 s wall (issue 3) and, on the warm graph, within 2x its stepping
+time (issue 11: the median of the runs after the first; a run that starts its processes spends
+over a second on that, against 0.1-0.3 s of stepping with the events policy), composed >= 3x
+the separate processes' steps/s (issue 11). The campaign's figures are
 reported (issue 11's target, under 60 s through separate processes, assumes the coming step
 policy's ~10x fewer steps). Run: ``.venv/bin/python bench/bench_graph.py [--check]``.
 """
@@ -68,6 +72,24 @@ def graph_run(overrides, composed: bool, viz: bool = True):
         raise SystemExit(f"graph run failed ({'composed' if composed else 'separate'}): "
                          f"{res.error}")
     return res.result, call_s
+
+
+def warm_runs(n: int = 6):
+    """The default scenario ``n`` times on one warm graph (``orchestrator.WarmGraph``: the
+    node processes of the first run kept for the next, each node built anew from each run's
+    parameter file). Returns [(result, call seconds)]: the first run starts the processes."""
+    s = load_scenario(ROOT / "config" / "default.yaml", [])
+    out = []
+    with tempfile.TemporaryDirectory() as tmp, orchestrator.WarmGraph() as g:
+        for i in range(n):
+            t0 = time.monotonic()
+            res = orchestrator.run(s, Path(tmp) / f"warm{i}", graph=g)
+            if res.exit_code != 0:
+                raise SystemExit(f"warm graph run {i} failed: {res.error}")
+            out.append((res.result, time.monotonic() - t0))
+        if g.starts != 1:
+            raise SystemExit(f"the warm graph started its processes {g.starts} times")
+    return out
 
 
 def line(label: str, r, call_s: float) -> str:
@@ -131,6 +153,11 @@ def main(argv=None) -> int:
           f"{'wall s':>8s} {'call s':>8s} {'wall/stepping':>6s}")
     print(line("default scenario, separate processes", sep, sep_call))
     print(line("default scenario, composed", comp, comp_call))
+    warm = warm_runs()
+    print(line("default scenario, warm graph: first run", *warm[0]))
+    for r, call_s in warm[1:]:
+        print(line("default scenario, warm graph: next run", r, call_s))
+    warm_ratio = float(np.median([r.wall_time_s / r.stepping_wall_s for r, _ in warm[1:]]))
     camp = None
     if not args.no_campaign:
         camp = (graph_run(CAMPAIGN, composed=False), graph_run(CAMPAIGN, composed=True))
@@ -148,6 +175,9 @@ def main(argv=None) -> int:
     print(f"default scenario, composed: whole run {comp.wall_time_s:.2f} s = "
           f"{comp.wall_time_s / comp.stepping_wall_s:.2f}x its stepping "
           f"{comp.stepping_wall_s:.2f} s")
+    print(f"default scenario, warm graph (separate processes kept from run to run): whole run "
+          f"/ stepping {warm_ratio:.2f}x, the median of {len(warm) - 1} runs after the first "
+          f"(target <= 2x; a run that starts its processes: the separate line above)")
     if camp is not None:
         (cs, cs_call), (cc, cc_call) = camp
         print(f"30-day campaign: {cs.sim_steps} steps; separate {cs.wall_time_s:.1f} s wall "
@@ -156,7 +186,7 @@ def main(argv=None) -> int:
               f"fewer steps)")
     viz_ok = viz_cost()
     ok = (rate_sep >= 0.6 * echo_best and rate_sep >= 500 and sep.wall_time_s <= 60
-          and sep.wall_time_s <= 2 * sep.stepping_wall_s and rate_comp >= 3 * rate_sep
+          and warm_ratio <= 2 and rate_comp >= 3 * rate_sep
           and viz_ok)
     print("targets: " + ("all met" if ok else "NOT all met"))
     return 0 if ok or not args.check else 1

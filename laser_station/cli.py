@@ -270,6 +270,20 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _simulate(args) -> int:
+    # Ctrl-C while the engine's modules import and its kernels load could break off inside
+    # them: an extension's own code swallowed it (the run went on, exit 0) or left Python's
+    # flag of an unhandled Ctrl-C set (it killed itself with SIGINT after saying
+    # "interrupted"; both seen under load). Held back until the stepping starts, which
+    # handles it (the results so far are written, exit 130).
+    held = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+    signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        return _simulate_held(args, held)
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
+
+
+def _simulate_held(args, held) -> int:
     from laser_station.progress import PerigeeProgress
     from laser_station.sim import engine
     from laser_station.sim import output as results
@@ -279,9 +293,11 @@ def _simulate(args) -> int:
                                               else "simulate")
     try:
         if args.reference:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
             result = engine.simulate_reference(scenario)
         else:
             with PerigeeProgress(scenario, enabled=not args.quiet) as bar:
+                signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
                 result = engine.simulate(scenario, progress=bar.update)
     except engine.StepError as exc:
         _error(exc)

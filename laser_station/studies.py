@@ -189,9 +189,37 @@ def jobs_of(base: dict, runs, graph: bool = False, out_dir: Path | None = None,
              "replace": replace} for i, run in enumerate(runs)]
 
 
+_warm = {"pid": None, "graph": None}
+
+
+def warm_graph():
+    """This process's warm node graph (``orchestrator.WarmGraph``) for the graph runs of a
+    study: its node processes are started by the first run and kept for the next, so a run
+    costs its stepping and not the start of five processes (a forked pool worker or a Dask
+    worker makes its own; it is stopped when the process ends, or by
+    :func:`close_warm_graph`)."""
+    from laser_station.ros import orchestrator
+    if _warm["pid"] != os.getpid():  # none yet, or the parent's (a forked worker)
+        import atexit
+        import multiprocessing.util
+        _warm.update(pid=os.getpid(), graph=orchestrator.WarmGraph())
+        atexit.register(close_warm_graph)
+        # A multiprocessing worker ends without atexit: its finalizers run.
+        multiprocessing.util.Finalize(None, close_warm_graph, exitpriority=10)
+    return _warm["graph"]
+
+
+def close_warm_graph() -> None:
+    """Stop this process's warm graph, if it has one."""
+    if _warm["pid"] == os.getpid() and _warm["graph"] is not None:
+        _warm["graph"].close()
+
+
 def run_one(job: dict) -> dict:
     """One run of a study (a picklable function for pools and clusters): ``job`` as
-    :func:`jobs_of` makes it. Returns {"summary": dict or None, "error": str or None}."""
+    :func:`jobs_of` makes it. Returns {"summary": dict or None, "error": str or None}.
+
+    A graph run without ``replace`` runs on :func:`warm_graph`."""
     from laser_station.sim import engine
     try:
         s = load_scenario(job["base"], job["overrides"])
@@ -199,7 +227,8 @@ def run_one(job: dict) -> dict:
             from laser_station.ros import orchestrator
             try:
                 res = orchestrator.run(s, Path(job["out_dir"]), record=False,
-                                       replace=job.get("replace") or None)
+                                       replace=job.get("replace") or None,
+                                       graph=None if job.get("replace") else warm_graph())
             except orchestrator.RunError as exc:  # a folder of an earlier study, say
                 return {"summary": None, "error": str(exc)}
             if res.exit_code != 0 or res.result is None:
@@ -257,10 +286,13 @@ def run_study(jobs: list[dict], workers: int = 1, engine: str = "local",
             client.close()
         return out
     if workers <= 1 or total <= 1:
-        for i, job in enumerate(jobs):
-            out[i] = run_one(job)
-            if progress:
-                progress(i + 1, total)
+        try:
+            for i, job in enumerate(jobs):
+                out[i] = run_one(job)
+                if progress:
+                    progress(i + 1, total)
+        finally:
+            close_warm_graph()
         return out
     import concurrent.futures as cf
     import multiprocessing

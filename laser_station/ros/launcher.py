@@ -33,28 +33,43 @@ GRACE_S = 10.0
 EXIT_NOT_STARTED = 130
 
 
-def _stdin_closed() -> bool:
-    """The orchestrator closed our stdin (without blocking)."""
+def _stdin_closed() -> tuple[bool, bytes]:
+    """Whether the orchestrator closed our stdin (without blocking), and what it had sent."""
     ready, _, _ = select.select([0], [], [], 0)
-    return bool(ready) and os.read(0, 4096) == b""
+    if not ready:
+        return False, b""
+    data = os.read(0, 65536)
+    return data == b"", data
+
+
+def _redirect(path: str) -> None:
+    """The process's stdout and stderr to ``path`` (truncated)."""
+    for stream in (sys.stdout, sys.stderr):
+        stream.flush()
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+    os.dup2(fd, 1)
+    os.dup2(fd, 2)
+    os.close(fd)
+
+
+def _start_child(spec: dict, inherited_fds) -> None:
+    """In a forked child: the node's own session and log, stdin from nothing."""
+    for fd in inherited_fds:  # the siblings' pidfds (and control pipes)
+        os.close(fd)
+    os.setsid()  # signals to the node alone, as ``start_new_session`` gives a Popen
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_DFL)
+    _redirect(spec["log"])
+    null = os.open(os.devnull, os.O_RDONLY)
+    os.dup2(null, 0)
+    os.close(null)
 
 
 def _child(spec: dict, inherited_fds) -> None:
     """In the forked child: the node's own session, log and main; never returns."""
     code = 1
     try:
-        for fd in inherited_fds:  # the siblings' pidfds
-            os.close(fd)
-        os.setsid()  # signals to the node alone, as ``start_new_session`` gives a Popen
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(sig, signal.SIG_DFL)
-        fd = os.open(spec["log"], os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
-        os.dup2(fd, 1)
-        os.dup2(fd, 2)
-        os.close(fd)
-        null = os.open(os.devnull, os.O_RDONLY)
-        os.dup2(null, 0)
-        os.close(null)
+        _start_child(spec, inherited_fds)
         module = importlib.import_module(spec["module"])
         sys.argv = [module.__file__, *spec["argv"]]
         code = int(module.main(list(sys.argv)) or 0)
@@ -66,44 +81,161 @@ def _child(spec: dict, inherited_fds) -> None:
     exit_process(code)
 
 
+def _warm_child(spec: dict, control_fd: int, inherited_fds) -> None:
+    """In a forked child of ``--serve``: a warm node process (``nodes.base.serve_node``) that
+    takes its runs from ``control_fd``; never returns."""
+    import queue
+    import threading
+    code = 1
+    try:
+        report_fd = os.dup(1)  # the launcher's stdout: "done ROLE CODE" lines
+        _start_child(spec, inherited_fds)
+        module_name, _, class_name = spec["class"].partition(":")
+        node_class = getattr(importlib.import_module(module_name), class_name)
+        jobs = queue.Queue()
+        current = {"stop": None, "go": None}
+
+        def read_control():
+            buf = b""
+            with os.fdopen(control_fd, "rb", buffering=0) as fh:
+                while True:
+                    chunk = fh.read(65536)
+                    if not chunk:
+                        break
+                    buf += chunk
+                    while b"\n" in buf:
+                        line, buf = buf.split(b"\n", 1)
+                        msg = json.loads(line)
+                        if "stop" in msg:
+                            if current["stop"] is not None:
+                                current["stop"].set()
+                        elif "go" in msg:
+                            if current["go"] is not None:
+                                current["go"].set()
+                        else:
+                            current["stop"], current["go"] = threading.Event(), threading.Event()
+                            if not msg.get("hold"):
+                                current["go"].set()
+                            jobs.put((msg, current["stop"], current["go"]))
+            for event in (current["stop"], current["go"]):
+                if event is not None:
+                    event.set()
+            jobs.put(None)  # the launcher is gone or done: no more runs
+
+        threading.Thread(target=read_control, daemon=True).start()
+
+        def next_job():
+            import rclpy
+            while rclpy.ok():
+                try:
+                    job = jobs.get(timeout=0.2)
+                except queue.Empty:
+                    continue
+                if job is None:
+                    return None
+                msg, stop, go = job
+                _redirect(msg["log"])
+                return msg["argv"], stop, go
+            return None
+
+        def report(code):
+            line = f"ready {spec['role']} 0" if code is None else f"done {spec['role']} {code}"
+            os.write(report_fd, (line + "\n").encode())
+
+        from laser_station.ros.nodes.base import serve_node
+        code = serve_node(node_class, next_job, report)
+    except SystemExit as exc:
+        code = int(exc.code or 0)
+    except BaseException:  # noqa: BLE001 - the traceback goes to the node's log
+        traceback.print_exc()
+    from laser_station.ros.nodes.base import exit_process
+    exit_process(code)
+
+
 def main(argv: list[str]) -> int:
-    with open(argv[0]) as fh:
+    serve = argv[:1] == ["--serve"]
+    with open(argv[-1]) as fh:
         specs = json.load(fh)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the orchestrator stops us (stdin)
     for spec in specs:
         importlib.import_module(spec["module"])
     from laser_station.physics import fast
     fast.warm_up()  # numba's start-up and the kernels, once for every child
-    if _stdin_closed():
+    closed, pending = _stdin_closed()
+    if closed:
         return EXIT_NOT_STARTED
     children = {}  # pid -> role
     pidfds = {}  # pidfd -> pid
+    controls = {}  # role -> write end of the child's control pipe (--serve)
     for spec in specs:
         sys.stdout.flush()
+        if serve:
+            read_fd, write_fd = os.pipe()
         pid = os.fork()
         if pid == 0:
+            if serve:
+                _warm_child(spec, read_fd, [*pidfds, *controls.values(), write_fd])
             _child(spec, list(pidfds))
+        if serve:
+            os.close(read_fd)
+            controls[spec["role"]] = write_fd
         children[pid] = spec["role"]
         pidfds[os.pidfd_open(pid)] = pid
         print(f"started {spec['role']} {pid}", flush=True)
     stdin_open, kill_at = True, None
+    while b"\n" in pending:
+        line, pending = pending.split(b"\n", 1)
+        _forward(json.loads(line), controls)
     while children:
         watch = list(pidfds) + ([0] if stdin_open else [])
         ready, _, _ = select.select(watch, [], [], 0.5)
-        if stdin_open and 0 in ready and os.read(0, 4096) == b"":
-            stdin_open, kill_at = False, time.monotonic() + GRACE_S
-            for pid in children:
-                _signal(pid, signal.SIGINT)
+        if stdin_open and 0 in ready:
+            chunk = os.read(0, 65536)
+            if chunk == b"":
+                stdin_open, kill_at = False, time.monotonic() + GRACE_S
+                for fd in controls.values():
+                    os.close(fd)
+                controls.clear()
+                for pid in children:
+                    _signal(pid, signal.SIGINT)
+            pending += chunk
+            while b"\n" in pending:
+                line, pending = pending.split(b"\n", 1)
+                _forward(json.loads(line), controls)
         for fd in [f for f in ready if f in pidfds]:
             pid = pidfds.pop(fd)
             os.close(fd)
             _, status = os.waitpid(pid, 0)
-            print(f"exit {children.pop(pid)} {os.waitstatus_to_exitcode(status)}", flush=True)
+            role = children.pop(pid)
+            if role in controls:
+                os.close(controls.pop(role))
+            print(f"exit {role} {os.waitstatus_to_exitcode(status)}", flush=True)
         if kill_at is not None and time.monotonic() > kill_at:
             for pid in children:
                 _signal(pid, signal.SIGKILL)
             kill_at = None
     return 0
+
+
+def _forward(msg: dict, controls: dict) -> None:
+    """A line of the orchestrator's to the warm children: a run's job to each of its roles
+    (``{"run": N, "jobs": {ROLE: {"argv": [...], "log": PATH[, "hold": true]}}}``), the go
+    of held ones (``{"go": N, "roles": [ROLE...]}``) or a stop to all (``{"stop": N}``)."""
+    for role, fd in controls.items():
+        if "stop" in msg:
+            line = {"stop": msg["stop"]}
+        elif "go" in msg:
+            if role not in msg["roles"]:
+                continue
+            line = {"go": msg["go"]}
+        elif role in msg["jobs"]:
+            line = {"run": msg["run"], **msg["jobs"][role]}
+        else:
+            continue
+        try:
+            os.write(fd, json.dumps(line).encode() + b"\n")
+        except BrokenPipeError:  # that child has ended: its "exit" line says so
+            pass
 
 
 def _signal(pid: int, sig) -> None:

@@ -479,43 +479,88 @@ class _Launcher:
     """The launcher process (``laser_station.ros.launcher``) that forks the built-in nodes,
     and what it reports: each node's pid, then its exit status."""
 
-    def __init__(self, specs: list[dict], env: dict, log_dir: Path):
+    def __init__(self, specs: list[dict], env: dict, log_dir: Path, serve: bool = False,
+                 on_change=None):
         import threading
         spec_file = log_dir / "launcher.json"
         spec_file.write_text(json.dumps(specs))
         self.log_path = log_dir / "launcher.log"
         self.log = open(self.log_path, "w")
+        self.serve = serve
+        self.on_change = on_change  # called (reader thread) after each line
         try:
             self.popen = subprocess.Popen(
-                [sys.executable, "-m", "laser_station.ros.launcher", str(spec_file)], env=env,
+                [sys.executable, "-m", "laser_station.ros.launcher",
+                 *(["--serve"] if serve else []), str(spec_file)], env=env,
                 stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.log, text=True,
                 start_new_session=True)
         except OSError:
             self.log.close()
             raise
         self.pids, self.codes = {}, {}
+        self.done = {}  # --serve: role -> exit code of its node in the current run
+        self.ready = {}  # --serve: the roles whose node of the current run is built
+        self.runs = 0
         self.ended = False
         self.changed = threading.Condition()
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
 
     def _read(self):
+        tables = {"started": self.pids, "exit": self.codes, "done": self.done,
+                  "ready": self.ready}
         for line in self.popen.stdout:
             kind, role, value = line.split()
             with self.changed:
-                (self.pids if kind == "started" else self.codes)[role] = int(value)
+                tables[kind][role] = int(value)
                 self.changed.notify_all()
+            if self.on_change is not None:
+                self.on_change()
         self.popen.wait()
         with self.changed:
             self.ended = True
             self.changed.notify_all()
 
-    def code(self, role: str):
-        """The node's exit status, None while it runs; a node the launcher never started,
-        or lost, has the launcher's."""
+    def _send(self, msg: dict) -> None:
+        self.popen.stdin.write(json.dumps(msg) + "\n")
+        self.popen.stdin.flush()
+
+    def start_run(self, jobs: dict, timeout_s: float = 30.0) -> None:
+        """``--serve``: the next run, ``{role: {"argv": ROS_ARGS, "log": PATH}}``. Every
+        node is built at once; the propagator starts only once each of the others is (their
+        endpoints stay on the graph from run to run, so the graph cannot tell). A role that
+        ends or is not built in ``timeout_s`` leaves the propagator held: the run's loop
+        sees the role's status, or its connect timeout."""
         with self.changed:
-            if role in self.codes:
-                return self.codes[role]
+            self.done.clear()
+            self.ready.clear()
+            self.runs += 1
+        held = "propagator" in jobs
+        self._send({"run": self.runs, "jobs": {
+            r: {**j, "hold": True} if r == "propagator" else j for r, j in jobs.items()}})
+        if not held:
+            return
+        others = set(jobs) - {"propagator"}
+        end = time.monotonic() + timeout_s
+        with self.changed:
+            while not (others <= set(self.ready) or self.done or self.codes or self.ended
+                       or time.monotonic() > end):
+                self.changed.wait(max(0.0, end - time.monotonic()))
+            if not others <= set(self.ready):
+                return
+        self._send({"go": self.runs, "roles": ["propagator"]})
+
+    def stop_run(self) -> None:
+        """``--serve``: end the current run's nodes (each reports ``done``)."""
+        self._send({"stop": self.runs})
+
+    def code(self, role: str):
+        """The node's exit status (with ``--serve``: its node's in the current run), None
+        while it runs; a node the launcher never started, or lost, has the launcher's."""
+        with self.changed:
+            for table in (self.done, self.codes):
+                if role in table:
+                    return table[role]
             return self.popen.returncode if self.ended else None
 
     def wait(self, role: str, timeout=None) -> int:
@@ -606,12 +651,138 @@ def _stop_all(procs, launcher=None, grace_s: float = 10.0) -> dict:
     return {p.role: p.poll() for p in procs}
 
 
+class WarmGraph:
+    """Built-in node processes kept from one run to the next (a study through the graph).
+
+    The first run given the graph starts its nodes as every run does (forked by the
+    launcher, which stays, ``laser_station.ros.launcher --serve``); each node process then
+    keeps its rclpy context, its DDS participant and what it imported, and builds a fresh node
+    from each run's own parameter file (``nodes.base.serve_node``: the same class, the same
+    parameters, topics and lockstep as a process of its own, so the same answer). A run then
+    costs its nodes' construction and their discovery among participants that already know
+    each other, not processes, imports and participants. At the end of a run its nodes are
+    told to stop (the recorder closes the bag), destroyed, and report their exit status; the
+    next run starts once none of their endpoints is left on the graph. The graph holds one
+    domain id and the orchestrator's own node from the first run to :meth:`close`.
+
+    A run that fails, is interrupted or needs other roles (another network, no recorder)
+    stops the processes; the next run starts them again. Use as a context manager::
+
+        with WarmGraph() as g:
+            for s in scenarios:
+                run(s, out, graph=g)
+    """
+
+    def __init__(self):
+        self.domain_id, self.lock = None, None
+        self.launcher, self.monitor = None, None
+        self.roles: list[str] | None = None
+        self.shape: list | None = None
+        self.starts = 0  # how many times the node processes were started
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def claim(self, domain_id: int | None):
+        """The graph's domain id and lock (claimed by the first run)."""
+        if self.lock is None:
+            self.domain_id, self.lock = claim_domain_id(domain_id)
+        elif domain_id is not None and domain_id != self.domain_id:
+            raise RunError(f"--domain-id {domain_id}: this warm graph runs on domain "
+                           f"{self.domain_id}")
+        return self.domain_id, self.lock
+
+    def monitor_for(self, env: dict):
+        if self.monitor is None:
+            self.monitor = _Monitor(self.domain_id, env)
+        self.monitor.reset()
+        return self.monitor
+
+    def alive(self) -> bool:
+        """The node processes are all running (between runs: waiting for the next)."""
+        la = self.launcher
+        return (la is not None and la.popen.poll() is None and not la.ended
+                and set(la.pids) == set(self.roles) and not la.codes)
+
+    @staticmethod
+    def _shape(specs: list[dict]) -> list:
+        """What must be equal for a run to use the processes of the last: the roles and
+        their ROS arguments but the parameter file (a node keeps its name, namespace and
+        remappings from run to run)."""
+        out = []
+        for sp in specs:
+            argv = list(sp["argv"])
+            if "--params-file" in argv:
+                argv[argv.index("--params-file") + 1] = "PARAMS"
+            out.append((sp["role"], argv))
+        return out
+
+    def launch(self, specs: list[dict], env: dict, logs: Path) -> _Launcher:
+        """Start the run of ``specs`` on the warm processes (starting them if none fit)."""
+        shape = self._shape(specs)
+        if self.launcher is not None and not (shape == self.shape and self.alive()):
+            self._stop()
+        if self.launcher is None:
+            from laser_station.ros.composed import BUILTIN_CLASSES
+            serve = [{"role": sp["role"], "module": sp["module"], "log": sp["log"],
+                      "class": BUILTIN_CLASSES[sp["role"].rpartition("/")[2]]}
+                     for sp in specs]
+            self.launcher = _Launcher(serve, env, logs, serve=True,
+                                      on_change=self.monitor.wake)
+            self.roles = [sp["role"] for sp in specs]
+            self.shape = shape
+            self.starts += 1
+        self.launcher.start_run({sp["role"]: {"argv": sp["argv"], "log": sp["log"]}
+                                 for sp in specs})
+        return self.launcher
+
+    def end_run(self, procs, clean: bool, grace_s: float = 10.0) -> dict:
+        """End the run's nodes; the processes stay if the run was ``clean`` and every node
+        ended its run. Returns each role's exit code."""
+        la = self.launcher
+        if clean and la is not None and self.alive():
+            try:
+                la.stop_run()
+                deadline = time.monotonic() + grace_s
+                for p in procs:
+                    p.wait(timeout=max(0.0, deadline - time.monotonic()))
+            except (OSError, subprocess.TimeoutExpired):
+                pass
+            codes = {p.role: p.poll() for p in procs}
+            if self.alive() and None not in codes.values():
+                return codes
+        codes = _stop_all(procs, la)
+        self.launcher = None
+        return codes
+
+    def _stop(self) -> None:
+        if self.launcher is not None:
+            procs = [_ForkedProc(self.launcher, r, Path(os.devnull)) for r in self.roles]
+            _stop_all(procs, self.launcher)
+            self.launcher = None
+
+    def close(self) -> None:
+        """Stop the node processes, the orchestrator's node, and free the domain id."""
+        try:
+            self._stop()
+        finally:
+            if self.monitor is not None:
+                self.monitor.close()
+                self.monitor = None
+            if self.lock is not None:
+                self.lock.close()
+                self.lock = None
+
+
 def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: bool = True,
         storage: str = "mcap", replace: dict | None = None, external: list | None = None,
         extra_force_topics: list | None = None, connect_timeout_s: float = 60.0,
         silence_timeout_s: float = 5.0, progress=None, composed: bool = False,
         node_classes: dict | None = None, record_mode: str | None = None,
-        viz: bool = True) -> RunResult:
+        viz: bool = True, graph: WarmGraph | None = None) -> RunResult:
     """Run the node graph on scenario ``s`` and write the results to ``out_dir``.
 
     The built-in nodes are forked from one pre-loaded launcher process
@@ -643,7 +814,14 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
     viz : bool
         The recorder draws the viewer's topics (``viz/markers``, ``viz/subsatellite``: it
         publishes them and keeps them in the bag); nothing without a recorder.
+    graph : WarmGraph or None
+        Run on these warm node processes (started by the first run that is given it, kept
+        for the next; see :class:`WarmGraph`) and on its domain id. Built-in nodes in
+        separate processes only: not with ``replace``, ``external`` or ``composed``.
     """
+    if graph is not None and (replace or external or composed):
+        raise ValueError("a warm graph runs the built-in nodes in processes of their own: "
+                         "not with replace, external or composed")
     record_mode = record_mode or default_record(s)
     if record_mode not in RECORD_MODES:
         raise RunError(f"--record {record_mode!r}; expected one of {', '.join(RECORD_MODES)}")
@@ -656,7 +834,10 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
     out_dir = Path(out_dir).resolve()
     check_out_dir(out_dir)
     # Before anything is started or written: another run of this machine on the id refuses.
-    domain_id, domain_lock = claim_domain_id(domain_id)
+    if graph is not None:
+        domain_id, domain_lock = graph.claim(domain_id)
+    else:
+        domain_id, domain_lock = claim_domain_id(domain_id)
     params_file = out_dir / "params.yaml"
     logs = out_dir / "logs"
     try:
@@ -666,9 +847,10 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
         env = node_env(domain_id, logs / "ros", localhost=not external)
         env["LASER_STATION_PARAMS"] = str(params_file)
         env[WATCH_PARENT_VAR] = "1"  # the nodes end when this process is gone (even SIGKILLed)
-        monitor = _Monitor(domain_id, env)
+        monitor = graph.monitor_for(env) if graph is not None else _Monitor(domain_id, env)
     except BaseException:
-        domain_lock.close()
+        if graph is None:
+            domain_lock.close()
         raise
     roles = graph_roles(s, record)
     roles += [r for r in [*replace, *external] if r not in roles]
@@ -704,7 +886,8 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
                       "argv": builtin_command(r, params_file)[3:],
                       "log": str(logs / f"{r.replace('/', '.')}.log")} for r in builtin]
             try:
-                launcher = _Launcher(specs, env, logs)
+                launcher = (graph.launch(specs, env, logs) if graph is not None
+                            else _Launcher(specs, env, logs))
             except OSError as exc:
                 raise RunError(f"cannot start the node launcher: {exc.strerror or exc}") \
                     from None
@@ -763,13 +946,17 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
     finally:
         # Signals stay caught until the results are written: a second Ctrl-C (or a SIGTERM)
         # while the nodes stop must not break the stop off half-way.
-        exit_codes = _stop_all(procs, launcher)
+        if graph is not None:
+            exit_codes = graph.end_run(procs, clean=error is None and not interrupted)
+        else:
+            exit_codes = _stop_all(procs, launcher)
         for p in procs:
             if p.role == "composed":
                 exit_codes.pop("composed")
                 exit_codes.update(_composed_status(p)["exit_codes"])
-        monitor.close()
-        domain_lock.close()
+        if graph is None:
+            monitor.close()
+            domain_lock.close()
     try:
         wall_s = time.monotonic() - wall0
         bag = out_dir / "bag" if record else None
@@ -880,9 +1067,18 @@ class _Monitor:
         self.node.create_subscription(contract.SUMMARY.type_class, contract.SUMMARY.name,
                                       self._on_summary, contract.SUMMARY.qos)
         self.summary = None  # the propagator's summary (JSON text)
+        self._woken = False
+        self._wake = self.node.create_guard_condition(self._on_wake)
         self._beat = None
         self.last_t_s = None
         self.last_perigee_km = None
+        self.last_engagements = 0
+
+    def reset(self) -> None:
+        """Forget the last run (a warm graph's next run)."""
+        self.summary = None
+        self._beat = None
+        self.last_t_s = self.last_perigee_km = None
         self.last_engagements = 0
 
     def _on_diag(self, msg):
@@ -908,9 +1104,17 @@ class _Monitor:
         beat, self._beat = self._beat, None
         return beat
 
+    def _on_wake(self):
+        self._woken = True
+
+    def wake(self) -> None:
+        """End the current :meth:`spin` now (from any thread: a node's status changed)."""
+        self._wake.trigger()
+
     def spin(self, seconds: float):
         end = time.monotonic() + seconds
-        while True:
+        self._woken = False
+        while not self._woken:
             left = end - time.monotonic()
             if left <= 0:
                 break

@@ -117,14 +117,22 @@ class ScenarioNode(Node):
     #: start-up, about 0.7 s of CPU).
     KERNELS: bool = True
 
-    def __init__(self, name: str, *, bus=None, **kwargs):
-        self.bus = bus
-        super().__init__(name, **kwargs)
-        if self.KERNELS:
-            # Compile or load the numba kernels before this node appears on the graph, so
-            # that a cold cache never stalls the lockstep.
-            from laser_station.physics import fast
-            fast.warm_up()
+    def __init__(self, name: str, *, bus=None, warm: bool = False, **kwargs):
+        pool = self.__dict__.get("_pool")
+        if pool is not None and pool.rebuilding:
+            # A warm node's next run (:meth:`rebuild`): the rcl node, its services and the
+            # endpoints it will ask for again stay; the parameters are this run's file's.
+            self._reload_parameters(kwargs.get("cli_args") or [])
+        else:
+            self.bus = bus
+            super().__init__(name, **kwargs)
+            if self.KERNELS:
+                # Compile or load the numba kernels before this node appears on the graph, so
+                # that a cold cache never stalls the lockstep.
+                from laser_station.physics import fast
+                fast.warm_up()
+            if warm:
+                self._pool = _EndpointPool(self)
         self.diagnostics_pub = self.create_publisher(
             DiagnosticArray, contract.DIAGNOSTICS.name, contract.DIAGNOSTICS.qos)
         self.exit_code = EXIT_OK
@@ -205,7 +213,80 @@ class ScenarioNode(Node):
     def create_timer(self, timer_period_sec, callback, *args, **kwargs):
         if self.bus is not None:
             callback = self.bus.guard(self, callback)
-        return super().create_timer(timer_period_sec, callback, *args, **kwargs)
+        timer = super().create_timer(timer_period_sec, callback, *args, **kwargs)
+        pool = self.__dict__.get("_pool")
+        if pool is not None:
+            pool.timers.append(timer)
+        return timer
+
+    def create_publisher(self, msg_type, topic, qos_profile, **kwargs):
+        pool = self.__dict__.get("_pool")
+        key = ("pub", msg_type, topic, repr(qos_profile), tuple(sorted(kwargs)))
+        if pool is not None and key in pool.free:
+            return pool.take(key)
+        pub = super().create_publisher(msg_type, topic, qos_profile, **kwargs)
+        if pool is not None:
+            pool.used[key] = pub
+        return pub
+
+    def create_subscription(self, msg_type, topic, callback, qos_profile, *, raw=False,
+                            **kwargs):
+        pool = self.__dict__.get("_pool")
+        key = ("sub", msg_type, topic, repr(qos_profile), raw, tuple(sorted(kwargs)))
+        if pool is not None and key in pool.free:
+            sub = pool.take(key)
+            sub.callback = callback  # the executor calls it: this run's node's
+            return sub
+        sub = super().create_subscription(msg_type, topic, callback, qos_profile, raw=raw,
+                                          **kwargs)
+        if pool is not None:
+            pool.used[key] = sub
+        return sub
+
+    def rebuild(self, ros_args) -> None:
+        """A warm node (made with ``warm=True``) made anew for the next run: the class's own
+        ``__init__`` runs again on this object with ``ros_args`` (the run's
+        ``--params-file``), so every attribute is the new run's, built as a new node's
+        would be; what stays is the rcl node and the endpoints the new run asks for again
+        (same type, topic and QoS: already matched, so the graph needs no discovery; their
+        callbacks are the new run's), and anything they received since is dropped. An
+        endpoint not asked for again is destroyed."""
+        pool = self._pool
+        pool.rebuilding = True
+        try:
+            pool.drain()
+            type(self).__init__(self, cli_args=list(ros_args), warm=True)
+        finally:
+            pool.rebuilding = False
+        pool.built()
+
+    def end_run(self) -> None:
+        """A warm node's run is over: its timers go (the next run makes its own)."""
+        pool = self._pool
+        for timer in pool.timers:
+            self.destroy_timer(timer)
+        pool.timers.clear()
+
+    def _reload_parameters(self, ros_args) -> None:
+        """Forget the parameters declared for the last run and take this run's overrides
+        from ``--params-file`` in ``ros_args`` (the section of this node's name, as rcl
+        reads it: ``/NS/NAME`` or ``NAME``)."""
+        pool = self._pool
+        for name in list(self._parameters):
+            if name not in pool.base_parameters:
+                self._parameters.pop(name)
+                self._descriptors.pop(name, None)
+        overrides = {}
+        if "--params-file" in ros_args:
+            path = ros_args[ros_args.index("--params-file") + 1]
+            with open(path) as fh:
+                doc = yaml.load(fh, Loader=_RclLoader) or {}
+            fqn = self.get_fully_qualified_name()
+            for key in (fqn, fqn.lstrip("/"), self.get_name()):
+                if key in doc:
+                    overrides = _flat_parameters(doc[key]["ros__parameters"])
+                    break
+        self._parameter_overrides = overrides
 
     def count_subscribers(self, topic_name: str) -> int:
         """Subscribers on DDS, and in a composed process those the bus serves."""
@@ -239,6 +320,10 @@ class ScenarioNode(Node):
         names = sorted({UNNAMED if i.node_name == UNKNOWN_NODE else
                         f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos})
         return ", ".join(names) if names else "no publisher"
+
+    def on_built(self) -> None:
+        """Called by a warm node process (:func:`serve_node`) once the run's node is built
+        and in its executor, every other node of the run built too."""
 
     def on_shutdown(self) -> None:
         """Called once when the node stops (finish files, publish a last status)."""
@@ -340,6 +425,166 @@ def spin_node(node_class, args=None) -> int:
         if rclpy.ok():
             rclpy.shutdown()
     return code
+
+
+class _RclLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """YAML as rcl's parameter-file parser reads it: a date-time is text (rcl has no such
+    type), everything else as the safe loader types it (bool, integer, double, string).
+    libyaml's parser where PyYAML has it (a run's file: 2 ms against 15 ms)."""
+
+
+_RclLoader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers if tag != "tag:yaml.org,2002:timestamp"]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+
+
+def _flat_parameters(tree: dict, prefix: str = "") -> dict:
+    """{dotted name: rclpy Parameter} of a ``ros__parameters`` mapping."""
+    from rclpy.parameter import Parameter
+    out = {}
+    for key, value in tree.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            out.update(_flat_parameters(value, name + "."))
+        else:
+            out[name] = Parameter(name, value=value)
+    return out
+
+
+class _EndpointPool:
+    """A warm node's endpoints, kept from one run to the next (:meth:`ScenarioNode.rebuild`).
+
+    Each one is keyed by what makes it (publisher or subscription, type, topic, QoS, raw):
+    ``used`` holds those of the current run, ``free`` those of the last run not asked for
+    again yet. Why keep them: an endpoint made anew is announced to every participant again,
+    and on this stack such a second announcement reached the others after 0.1-3 s (measured:
+    a publisher destroyed and made again in a running process, or in a new context of it),
+    against under 1 ms for the first; a graph whose nodes were made anew spent most of a
+    short run waiting for its own endpoints.
+    """
+
+    def __init__(self, node):
+        self.node = node
+        self.used, self.free = {}, {}
+        self.timers = []
+        self.rebuilding = False
+        #: Parameters the rcl node declared itself (``use_sim_time``): they stay.
+        self.base_parameters = set(node._parameters)
+
+    def take(self, key):
+        ep = self.free.pop(key)
+        self.used[key] = ep
+        return ep
+
+    def drain(self) -> None:
+        """Every endpoint is free again, and what came in since the last run is dropped."""
+        self.free.update(self.used)
+        self.used = {}
+        for key, ep in self.free.items():
+            if key[0] == "sub":
+                while ep.handle.take_message(ep.msg_type, ep.raw) is not None:
+                    pass
+
+    def built(self) -> None:
+        """The run's node is built: endpoints it did not ask for are destroyed."""
+        for key, ep in self.free.items():
+            if key[0] == "pub":
+                self.node.destroy_publisher(ep)
+            else:
+                self.node.destroy_subscription(ep)
+        self.free = {}
+
+
+#: A warm node's turn of the executor while it waits (s, wall): how soon it sees a stop.
+WARM_TURN_S = 0.005
+
+
+def serve_node(node_class, next_job, report) -> int:
+    """A warm node process: one rclpy context, one DDS participant and one node for run
+    after run.
+
+    ``next_job()`` blocks until the next run's job and returns ``(ros_args, stop, go)``:
+    ``ros_args`` (``--params-file``, remappings) are the node's own arguments for that run;
+    ``stop`` and ``go`` are ``threading.Event`` s: ``stop`` set when the run is to end (the
+    nodes other than the propagator wait for more steps until then), ``go`` once the node may
+    start (the propagator is built with the others but held until each of them is built: their
+    endpoints stay on the graph from run to run, so the graph cannot tell). None from ``next_job``: no more runs. The
+    first run makes ``node_class(cli_args=ros_args, warm=True)``; each later one
+    :meth:`ScenarioNode.rebuild` s it from its own parameter file (a new node's attributes on
+    the same rcl node and endpoints). ``report(code)`` is called with each run's exit code
+    once its node has stopped (``on_shutdown``: the bag is closed). A run that fails destroys
+    its node (the next run makes a new one; the orchestrator stops the processes anyway).
+    SIGINT/SIGTERM shut the context down and end the process, as for :func:`spin_node`.
+    Returns the exit code of the process.
+    """
+    rclpy.init(args=["--ros-args", "--disable-external-lib-logs"])
+    from rclpy.experimental import EventsExecutor
+    watch = ParentWatch()
+    node = None  # kept from run to run while every run ends cleanly
+    try:
+        while rclpy.ok():
+            job = next_job()
+            if job is None:
+                return EXIT_OK
+            ros_args, stop, go = job
+            code, executor = EXIT_OK, None
+            try:
+                if node is None:
+                    node = node_class(cli_args=list(ros_args), warm=True)
+                else:
+                    node.rebuild(ros_args)
+                executor = EventsExecutor()
+                executor.add_node(node)
+                report(None)  # built
+                while not go.wait(WARM_TURN_S):  # a held node: until every other is built
+                    if stop.is_set() or not rclpy.ok() or watch.gone():
+                        break
+                if go.is_set() and not stop.is_set():
+                    node.on_built()
+                # The EventsExecutor has no guard conditions (and its wake() does not end a
+                # spin_once): short turns, so that a stop is seen within WARM_TURN_S.
+                while not node.done and not stop.is_set():
+                    executor.spin_once(timeout_sec=WARM_TURN_S)
+                    if watch.gone():
+                        print(f"{node.get_name()}: {watch.reason()}", file=sys.stderr)
+                        code = EXIT_FAILED
+                        break
+            except (KeyboardInterrupt, ExternalShutdownException):
+                return EXIT_FAILED if node is None else (node.exit_code or EXIT_OK)
+            except Exception:  # noqa: BLE001 - the node's constructor or a callback
+                import traceback
+                traceback.print_exc()
+                code = EXIT_FAILED
+            finally:
+                if node is not None:
+                    code = code or node.exit_code
+                    try:
+                        node.on_shutdown()
+                    except Exception as exc:  # noqa: BLE001 - report, then a non-zero code
+                        print(f"{node.get_name()}: shutdown failed: {exc}", file=sys.stderr)
+                        code = code or EXIT_FAILED
+                    if executor is not None:
+                        executor.shutdown()
+                    if code == EXIT_OK and rclpy.ok():
+                        node.end_run()
+                    else:  # a failed run's node is not built on again
+                        node.destroy_node()
+                        node = None
+                for stream in (sys.stdout, sys.stderr):
+                    stream.flush()
+                if rclpy.ok():
+                    report(code)
+            if watch.gone():
+                return EXIT_FAILED
+        return EXIT_OK
+    finally:
+        # The node kept for the next run goes first: a context with a node left is not
+        # finalised, its DDS participant then never leaves the graph (the others keep its
+        # endpoints until its lease ends: a second propagator for the next graph here).
+        if node is not None:
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
 
 
 class PrivateNode:

@@ -131,6 +131,11 @@ class PropagatorNode(ScenarioNode):
         self._rate_t0 = (time.monotonic(), 0)
         self._unnamed_since = None
 
+    def on_built(self) -> None:
+        # A warm graph's run: every peer is built and matched already; look now rather
+        # than at the watchdog's first turn.
+        self.on_watchdog()
+
     # --- start-up and watchdog (wall time) ---------------------------------------------------
 
     def _missing_peers(self) -> list[str]:
