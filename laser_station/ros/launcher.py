@@ -8,6 +8,12 @@ own as before (its own DDS participant, log file, pid, signals and exit status) 
 ``main`` that ``python -m laser_station.ros.nodes.ROLE`` runs; rclpy is initialised only in
 the children (nothing of ROS runs in the launcher before it forks).
 
+With ``--serve`` the children are warm node processes (``nodes.base.serve_node``) that take
+run after run, for ``orchestrator.WarmGraph``: SPEC.json then names each role's node class
+(``"class": "MODULE:CLASS"``) and the log it writes to until its first run; each run comes as a
+line on stdin (below) and each child reports ``ready ROLE 0`` once its node of the run is built
+and ``done ROLE CODE`` once it has stopped.
+
 Protocol (the orchestrator's side is ``orchestrator._Launcher``)::
 
     python -m laser_station.ros.launcher SPEC.json
@@ -16,6 +22,12 @@ Protocol (the orchestrator's side is ``orchestrator._Launcher``)::
             (CODE as subprocess gives it: negative for a signal)
     stdin:  end of file (the orchestrator is done, or gone): SIGINT to every child still
             running, SIGKILL after 10 s. Before the children exist: none is started (exit 130).
+
+    python -m laser_station.ros.launcher --serve SPEC.json
+        stdin lines (JSON): {"run": N, "jobs": {ROLE: {"argv": [...], "log": PATH[, "hold":
+            true]}}}, {"go": N, "roles": [ROLE...]} (a held node may start), {"stop": N}
+        stdout: "started ROLE PID", then per run "ready ROLE 0" and "done ROLE CODE", and
+            "exit ROLE CODE" when a process ends; end of file on stdin as above
 """
 
 from __future__ import annotations
