@@ -6,17 +6,19 @@ In one invocation:
   same message types, QoS and executor loop), each its own process, before and after;
 - the default scenario through ``laser_station.ros.orchestrator.run``, recording MCAP, with
   separate processes (the default) and ``composed`` (every node in one process);
-- the issue's campaign case (30 days at 600 km, 500 W/m^2) in both modes (``--no-campaign``
-  skips it: about 300,000 steps, ten minutes through separate processes).
+- the same with the thesis stepping (``integrator.policy=fixed``, 1,601 steps);
+- the issue's campaign case (30 days at 600 km, 500 W/m^2, 7,724 steps) in both modes
+  (``--no-campaign`` skips it);
 - the default scenario six times on one warm graph (``orchestrator.WarmGraph``: the node
   processes kept from run to run; what ``sweep --graph`` runs on).
-Targets: the separate graph at >= 60 % of the echo's rate and >= 500 steps/s (issue 3), the
+Targets: the separate graph at >= 60 % of the echo's rate and >= 500 steps/s (issue 3, on the
+thesis stepping, ``integrator.policy=fixed``: 1,601 steps, where a rate means something), the
 default scenario within 60 s wall (issue 3) and, on the warm graph, within 2x its stepping
 time (issue 11: the median of the runs after the first; a run that starts its processes spends
 over a second on that, against 0.1-0.3 s of stepping with the events policy), composed >= 3x
-the separate processes' steps/s (issue 11). The campaign's figures are
-reported (issue 11's target, under 60 s through separate processes, assumes the coming step
-policy's ~10x fewer steps). Run: ``.venv/bin/python bench/bench_graph.py [--check]``.
+the separate processes' steps/s (issue 11: on the 30-day run; on the thesis stepping with
+``--no-campaign``), the 30-day run under 60 s through separate processes.
+Run: ``.venv/bin/python bench/bench_graph.py [--check]``.
 """
 
 import argparse
@@ -141,10 +143,14 @@ def main(argv=None) -> int:
     echo = echo_rate(args.rounds)
     sep, sep_call = graph_run([], composed=False)
     comp, comp_call = graph_run([], composed=True)
+    # Steps per second on a run with enough steps to mean something (the default scenario
+    # takes 63 with the events policy): the thesis stepping, issue 3's case.
+    sep_f, sep_f_call = graph_run(VIZ_CASE, composed=False)
+    comp_f, comp_f_call = graph_run(VIZ_CASE, composed=True)
     echo2 = echo_rate(args.rounds)  # again, after: the machine is noisy
     echo_best = max(echo, echo2)
-    rate_sep = sep.sim_steps / sep.stepping_wall_s
-    rate_comp = comp.sim_steps / comp.stepping_wall_s
+    rate_sep = sep_f.sim_steps / sep_f.stepping_wall_s
+    rate_comp = comp_f.sim_steps / comp_f.stepping_wall_s
     print(f"{'run':44s} {'steps/s':>9s}")
     print(f"{'baseline: bare lockstep echo, 4 repliers (first)':44s} {echo:9.0f}")
     print(f"{'baseline: bare lockstep echo, 4 repliers (again)':44s} {echo2:9.0f}")
@@ -153,6 +159,8 @@ def main(argv=None) -> int:
           f"{'wall s':>8s} {'call s':>8s} {'wall/stepping':>6s}")
     print(line("default scenario, separate processes", sep, sep_call))
     print(line("default scenario, composed", comp, comp_call))
+    print(line(f"same, {' '.join(VIZ_CASE)}, separate", sep_f, sep_f_call))
+    print(line(f"same, {' '.join(VIZ_CASE)}, composed", comp_f, comp_f_call))
     warm = warm_runs()
     print(line("default scenario, warm graph: first run", *warm[0]))
     for r, call_s in warm[1:]:
@@ -166,12 +174,19 @@ def main(argv=None) -> int:
     print("(wall s: the run's wall_time_s, start to every node stopped; call s: the whole run() "
           "call, the bag read back and the outputs written)")
     print()
-    print(f"separate graph / echo (best echo): {rate_sep / echo_best * 100:.0f} %  "
-          f"(target >= 60 %), {rate_sep:.0f} steps/s (target >= 500)")
-    print(f"composed / separate steps per second: {rate_comp / rate_sep:.2f}x  (target >= 3x)")
+    print(f"separate graph / echo (best echo), {' '.join(VIZ_CASE)}: "
+          f"{rate_sep / echo_best * 100:.0f} %  (target >= 60 %), {rate_sep:.0f} steps/s "
+          f"(target >= 500)")
+    ratio = rate_comp / rate_sep
+    print(f"composed / separate steps per second, {' '.join(VIZ_CASE)}: {ratio:.2f}x")
+    if camp is not None:
+        (cs, _), (cc, _) = camp
+        ratio = (cc.sim_steps / cc.stepping_wall_s) / (cs.sim_steps / cs.stepping_wall_s)
+        print(f"composed / separate steps per second, 30-day campaign: {ratio:.2f}x  "
+              f"(target >= 3x, on this run)")
     print(f"default scenario, separate: whole run {sep.wall_time_s:.2f} s = "
           f"{sep.wall_time_s / sep.stepping_wall_s:.2f}x its stepping {sep.stepping_wall_s:.2f} s"
-          f" (target <= 2x, and <= 60 s)")
+          f" (a run that starts its processes; target <= 60 s)")
     print(f"default scenario, composed: whole run {comp.wall_time_s:.2f} s = "
           f"{comp.wall_time_s / comp.stepping_wall_s:.2f}x its stepping "
           f"{comp.stepping_wall_s:.2f} s")
@@ -182,12 +197,11 @@ def main(argv=None) -> int:
         (cs, cs_call), (cc, cc_call) = camp
         print(f"30-day campaign: {cs.sim_steps} steps; separate {cs.wall_time_s:.1f} s wall "
               f"({cs_call:.1f} s with outputs), composed {cc.wall_time_s:.1f} s wall "
-              f"({cc_call:.1f} s) (issue 11: under 60 s separate, with the step policy's ~10x "
-              f"fewer steps)")
+              f"({cc_call:.1f} s) (issue 11: under 60 s separate)")
     viz_ok = viz_cost()
     ok = (rate_sep >= 0.6 * echo_best and rate_sep >= 500 and sep.wall_time_s <= 60
-          and warm_ratio <= 2 and rate_comp >= 3 * rate_sep
-          and viz_ok)
+          and warm_ratio <= 2 and ratio >= 3 and viz_ok
+          and (camp is None or camp[0][0].wall_time_s <= 60))
     print("targets: " + ("all met" if ok else "NOT all met"))
     return 0 if ok or not args.check else 1
 
