@@ -22,11 +22,14 @@ class PerigeeProgress:
     def __init__(self, scenario: Scenario, enabled: bool = True, stream=None):
         self.stream = stream or sys.stderr
         self.enabled = enabled and self.stream.isatty()
-        from laser_station.physics import fast
-        from laser_station.physics.constants import MU_EARTH_m3_s2, R_EARTH_WGS84_m
+        from laser_station.physics.constants import R_EARTH_WGS84_m
+        from laser_station.physics.orbits import perigee_apogee_radius_m
         from laser_station.sim.assembly import initial_state
-        # Whatever the orbit is given as (circular, elements, a TLE): the start state's perigee.
-        self.hp0_km = (fast.perigee_radius_m(initial_state(scenario), MU_EARTH_m3_s2)
+        # Whatever the orbit is given as (circular, elements, a TLE): the start state's
+        # perigee. In numpy, not the compiled kernel: loading that took 0.6 s here, before a
+        # run's launcher could start.
+        y0 = initial_state(scenario)
+        self.hp0_km = (float(perigee_apogee_radius_m(y0[:3], y0[3:])[0])
                        - R_EARTH_WGS84_m) / 1e3
         self.target_km = scenario.stop.perigee_altitude_km
         self.t_max_s = scenario.stop.max_duration_s
