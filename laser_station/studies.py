@@ -189,30 +189,45 @@ def jobs_of(base: dict, runs, graph: bool = False, out_dir: Path | None = None,
              "replace": replace} for i, run in enumerate(runs)]
 
 
-_warm = {"pid": None, "graph": None}
+#: The warm graphs of this process, by (pid, thread): a Dask worker runs tasks on several
+#: threads, and a graph runs one run at a time. ``_warm_exit``: the pid whose exit closes them.
+_warm: dict = {}
+_warm_exit = {"pid": None}
 
 
 def warm_graph():
-    """This process's warm node graph (``orchestrator.WarmGraph``) for the graph runs of a
+    """This thread's warm node graph (``orchestrator.WarmGraph``) for the graph runs of a
     study: its node processes are started by the first run and kept for the next, so a run
-    costs its stepping and not the start of five processes (a forked pool worker or a Dask
-    worker makes its own; it is stopped when the process ends, or by
-    :func:`close_warm_graph`)."""
+    costs its stepping and about 0.1 s, not the start of five processes (over a second). A
+    forked pool worker or a Dask worker (each of its threads) makes its own; they are
+    stopped when the process ends, or by :func:`close_warm_graph`."""
+    import threading
+
     from laser_station.ros import orchestrator
-    if _warm["pid"] != os.getpid():  # none yet, or the parent's (a forked worker)
-        import atexit
-        import multiprocessing.util
-        _warm.update(pid=os.getpid(), graph=orchestrator.WarmGraph())
-        atexit.register(close_warm_graph)
-        # A multiprocessing worker ends without atexit: its finalizers run.
-        multiprocessing.util.Finalize(None, close_warm_graph, exitpriority=10)
-    return _warm["graph"]
+    key = (os.getpid(), threading.get_ident())
+    if key not in _warm:  # none yet (a forked worker's copy of the parent's has another pid)
+        _warm[key] = orchestrator.WarmGraph()
+        if _warm_exit["pid"] != os.getpid():
+            import atexit
+            import multiprocessing.util
+            _warm_exit["pid"] = os.getpid()
+            atexit.register(_close_all_warm_graphs)
+            # A multiprocessing worker ends without atexit: its finalizers run.
+            multiprocessing.util.Finalize(None, _close_all_warm_graphs, exitpriority=10)
+    return _warm[key]
 
 
 def close_warm_graph() -> None:
-    """Stop this process's warm graph, if it has one."""
-    if _warm["pid"] == os.getpid() and _warm["graph"] is not None:
-        _warm["graph"].close()
+    """Stop this thread's warm graph, if it has one."""
+    import threading
+    graph = _warm.pop((os.getpid(), threading.get_ident()), None)
+    if graph is not None:
+        graph.close()
+
+
+def _close_all_warm_graphs() -> None:
+    for key in [k for k in _warm if k[0] == os.getpid()]:
+        _warm.pop(key).close()
 
 
 def run_one(job: dict) -> dict:

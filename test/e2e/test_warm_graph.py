@@ -98,3 +98,40 @@ def test_warm_graph_starts_again_after_a_lost_node_a_failed_run_or_another_shape
         assert "recorder" not in pids(unrecorded)
         with pytest.raises(ValueError, match="warm graph"):
             orchestrator.run(s, tmp_path / "f", graph=g, composed=True)
+
+
+def test_each_study_thread_runs_on_a_warm_graph_of_its_own(tmp_path):
+    """A Dask worker runs a study's tasks on several threads: each thread's graph runs are
+    on a warm graph of its own (one run at a time each), and give the engine's figures."""
+    import threading
+
+    from laser_station import studies as sweep
+
+    base = sweep.base_of(DEFAULT, SHORT)
+    values = [1e-4, 6e-5, 8e-5, 5e-5]
+    jobs = sweep.jobs_of(base, [{"laser.coupling_N_per_W": v} for v in values], graph=True,
+                         out_dir=tmp_path)
+    outs, graphs = [None] * len(jobs), {}
+
+    def worker(indices):
+        for i in indices:
+            outs[i] = sweep.run_one(jobs[i])
+        graphs[threading.get_ident()] = sweep.warm_graph()
+
+    threads = [threading.Thread(target=worker, args=(ix,)) for ix in ([0, 1], [2, 3])]
+    try:
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(timeout=120)
+        assert len(graphs) == 2
+        assert len({g.domain_id for g in graphs.values()}) == 2
+        assert all(g.starts == 1 for g in graphs.values())
+    finally:
+        sweep._close_all_warm_graphs()
+    local = sweep.run_study(sweep.jobs_of(base, [{"laser.coupling_N_per_W": v}
+                                                 for v in values]))
+    for o, ref in zip(outs, local):
+        assert o["error"] is None
+        for k in ("sim_steps", "engagements", "deorbit_time_s", "final_perigee_altitude_km"):
+            assert o["summary"][k] == ref["summary"][k], k
