@@ -9,7 +9,8 @@ from one launcher process that imported their modules and loaded the numba kerne
 (``laser_station.ros.launcher``), a ``--replace`` command as it is; with ``composed``, every
 built-in node in one process (``laser_station.ros.composed``, ``OUT/logs/composed.log``).
 Node output goes to ``OUT/logs/ROLE.log``. The ROS parameter file generated from the scenario
-is ``OUT/params.yaml``.
+is ``OUT/params.yaml``. ``run(..., graph=WarmGraph())`` runs on node processes kept from the
+graph's last run (:class:`WarmGraph`: a study's runs through the graph).
 """
 
 from __future__ import annotations
