@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import logging
 import os
@@ -269,21 +270,34 @@ def main(argv: list[str] | None = None) -> int:
     return EXIT_USAGE
 
 
+#: The signals that stop a command (Ctrl-C, ``kill``, a closed terminal).
+HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+@contextlib.contextmanager
+def _signals_held():
+    """:data:`HELD_SIGNALS` held back (pending, not lost) while a command starts; the
+    function yielded lets them through earlier (one that came meanwhile arrives then)."""
+    def release():
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, HELD_SIGNALS)
+    signal.pthread_sigmask(signal.SIG_BLOCK, HELD_SIGNALS)
+    try:
+        yield release
+    finally:
+        release()
+
+
 def _simulate(args) -> int:
     # Ctrl-C while the engine's modules import and its kernels load could break off inside
     # them: an extension's own code swallowed it (the run went on, exit 0) or left Python's
     # flag of an unhandled Ctrl-C set (it killed itself with SIGINT after saying
     # "interrupted"; both seen under load). Held back until the stepping starts, which
     # handles it (the results so far are written, exit 130).
-    held = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
-    signal.pthread_sigmask(signal.SIG_BLOCK, held)
-    try:
-        return _simulate_held(args, held)
-    finally:
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
+    with _signals_held() as release:
+        return _simulate_held(args, release)
 
 
-def _simulate_held(args, held) -> int:
+def _simulate_held(args, release) -> int:
     from laser_station.progress import PerigeeProgress
     from laser_station.sim import engine
     from laser_station.sim import output as results
@@ -293,11 +307,11 @@ def _simulate_held(args, held) -> int:
                                               else "simulate")
     try:
         if args.reference:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
+            release()
             result = engine.simulate_reference(scenario)
         else:
             with PerigeeProgress(scenario, enabled=not args.quiet) as bar:
-                signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
+                release()
                 result = engine.simulate(scenario, progress=bar.update)
     except engine.StepError as exc:
         _error(exc)
@@ -429,12 +443,8 @@ def _run(args) -> int:
     # Ctrl-C, SIGTERM or SIGHUP while this process starts (rclpy's import, its init) would
     # break off inside them with a traceback, or an import error that blames the install:
     # held back until the orchestrator catches them (a stop request then), or until the end.
-    held = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
-    signal.pthread_sigmask(signal.SIG_BLOCK, held)
-    try:
+    with _signals_held():
         return _run_held(args)
-    finally:
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
 
 
 def _run_held(args) -> int:

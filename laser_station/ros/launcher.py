@@ -108,27 +108,18 @@ def _warm_child(spec: dict, control_fd: int, inherited_fds) -> None:
         current = {"stop": None, "go": None}
 
         def read_control():
-            buf = b""
-            with os.fdopen(control_fd, "rb", buffering=0) as fh:
-                while True:
-                    chunk = fh.read(65536)
-                    if not chunk:
-                        break
-                    buf += chunk
-                    while b"\n" in buf:
-                        line, buf = buf.split(b"\n", 1)
-                        msg = json.loads(line)
-                        if "stop" in msg:
-                            if current["stop"] is not None:
-                                current["stop"].set()
-                        elif "go" in msg:
-                            if current["go"] is not None:
-                                current["go"].set()
-                        else:
-                            current["stop"], current["go"] = threading.Event(), threading.Event()
-                            if not msg.get("hold"):
-                                current["go"].set()
-                            jobs.put((msg, current["stop"], current["go"]))
+            with os.fdopen(control_fd, "rb") as fh:
+                for line in fh:  # one message a line, until the launcher closes the pipe
+                    msg = json.loads(line)
+                    if "stop" in msg or "go" in msg:
+                        event = current["stop" if "stop" in msg else "go"]
+                        if event is not None:
+                            event.set()
+                    else:
+                        current["stop"], current["go"] = threading.Event(), threading.Event()
+                        if not msg.get("hold"):
+                            current["go"].set()
+                        jobs.put((msg, current["stop"], current["go"]))
             for event in (current["stop"], current["go"]):
                 if event is not None:
                     event.set()
@@ -195,9 +186,7 @@ def main(argv: list[str]) -> int:
         pidfds[os.pidfd_open(pid)] = pid
         print(f"started {spec['role']} {pid}", flush=True)
     stdin_open, kill_at = True, None
-    while b"\n" in pending:
-        line, pending = pending.split(b"\n", 1)
-        _forward(json.loads(line), controls)
+    pending = _forward_lines(pending, controls)
     while children:
         watch = list(pidfds) + ([0] if stdin_open else [])
         ready, _, _ = select.select(watch, [], [], 0.5)
@@ -210,10 +199,7 @@ def main(argv: list[str]) -> int:
                 controls.clear()
                 for pid in children:
                     _signal(pid, signal.SIGINT)
-            pending += chunk
-            while b"\n" in pending:
-                line, pending = pending.split(b"\n", 1)
-                _forward(json.loads(line), controls)
+            pending = _forward_lines(pending + chunk, controls)
         for fd in [f for f in ready if f in pidfds]:
             pid = pidfds.pop(fd)
             os.close(fd)
@@ -227,6 +213,14 @@ def main(argv: list[str]) -> int:
                 _signal(pid, signal.SIGKILL)
             kill_at = None
     return 0
+
+
+def _forward_lines(data: bytes, controls: dict) -> bytes:
+    """:func:`_forward` each whole line of ``data``; the rest (a line still coming)."""
+    *lines, rest = data.split(b"\n")
+    for line in lines:
+        _forward(json.loads(line), controls)
+    return rest
 
 
 def _forward(msg: dict, controls: dict) -> None:

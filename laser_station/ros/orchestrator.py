@@ -32,9 +32,10 @@ import time
 
 from laser_station.ros import contract, transport
 from laser_station.ros.nodes.base import (
-    UNKNOWN_NODE,
+    UNNAMED,
     WATCH_PARENT_VAR,
     PrivateNode,
+    publisher_names,
     write_params_file,
 )
 from laser_station.scenario import SECTIONS, Scenario
@@ -487,7 +488,6 @@ class _Launcher:
         spec_file.write_text(json.dumps(specs))
         self.log_path = log_dir / "launcher.log"
         self.log = open(self.log_path, "w")
-        self.serve = serve
         self.on_change = on_change  # called (reader thread) after each line
         try:
             self.popen = subprocess.Popen(
@@ -657,14 +657,14 @@ class WarmGraph:
 
     The first run given the graph starts its nodes as every run does (forked by the
     launcher, which stays, ``laser_station.ros.launcher --serve``); each node process then
-    keeps its rclpy context, its DDS participant and what it imported, and builds a fresh node
-    from each run's own parameter file (``nodes.base.serve_node``: the same class, the same
-    parameters, topics and lockstep as a process of its own, so the same answer). A run then
-    costs its nodes' construction and their discovery among participants that already know
-    each other, not processes, imports and participants. At the end of a run its nodes are
-    told to stop (the recorder closes the bag), destroyed, and report their exit status; the
-    next run starts once none of their endpoints is left on the graph. The graph holds one
-    domain id and the orchestrator's own node from the first run to :meth:`close`.
+    keeps its rclpy context, its DDS participant, its node and that node's endpoints, and
+    rebuilds the node from each run's own parameter file (``nodes.base.serve_node``,
+    ``ScenarioNode.rebuild``: the class's own ``__init__`` again, the same parameters, topics
+    and lockstep as a process of its own, so the same answer). A run then costs its nodes'
+    rebuilding, not processes, imports, participants and discovery. At the end of a run its
+    nodes are told to stop (the recorder closes the bag) and report their exit status. The
+    graph holds one domain id and the orchestrator's own node from the first run to
+    :meth:`close`.
 
     A run that fails, is interrupted or needs other roles (another network, no recorder)
     stops the processes; the next run starts them again. Use as a context manager::
@@ -677,8 +677,7 @@ class WarmGraph:
     def __init__(self):
         self.domain_id, self.lock = None, None
         self.launcher, self.monitor = None, None
-        self.roles: list[str] | None = None
-        self.shape: list | None = None
+        self.shape: list | None = None  # (role, ROS arguments) of the processes (_shape)
         self.starts = 0  # how many times the node processes were started
 
     def __enter__(self):
@@ -701,6 +700,10 @@ class WarmGraph:
             self.monitor = _Monitor(self.domain_id, env)
         self.monitor.reset()
         return self.monitor
+
+    @property
+    def roles(self) -> list[str]:
+        return [role for role, _ in self.shape or []]
 
     def alive(self) -> bool:
         """The node processes are all running (between runs: waiting for the next)."""
@@ -733,7 +736,6 @@ class WarmGraph:
                      for sp in specs]
             self.launcher = _Launcher(serve, env, logs, serve=True,
                                       on_change=self.monitor.wake)
-            self.roles = [sp["role"] for sp in specs]
             self.shape = shape
             self.starts += 1
         self.launcher.start_run({sp["role"]: {"argv": sp["argv"], "log": sp["log"]}
@@ -1067,17 +1069,13 @@ class _Monitor:
                                       self._on_diag, contract.DIAGNOSTICS.qos)
         self.node.create_subscription(contract.SUMMARY.type_class, contract.SUMMARY.name,
                                       self._on_summary, contract.SUMMARY.qos)
-        self.summary = None  # the propagator's summary (JSON text)
         self._woken = False
         self._wake = self.node.create_guard_condition(self._on_wake)
-        self._beat = None
-        self.last_t_s = None
-        self.last_perigee_km = None
-        self.last_engagements = 0
+        self.reset()
 
     def reset(self) -> None:
         """Forget the last run (a warm graph's next run)."""
-        self.summary = None
+        self.summary = None  # the propagator's summary (JSON text)
         self._beat = None
         self.last_t_s = self.last_perigee_km = None
         self.last_engagements = 0
@@ -1130,9 +1128,7 @@ class _Monitor:
         is not known yet (the graph learns names a moment later) is not counted."""
         found = []
         for topic in (contract.STATE.in_network(), contract.CLOCK.name):
-            names = [f"{i.node_namespace.rstrip('/')}/{i.node_name}"
-                     for i in self.node.get_publishers_info_by_topic(topic)
-                     if i.node_name != UNKNOWN_NODE]
+            names = [n for n in publisher_names(self.node, topic) if n != UNNAMED]
             found = max(found, sorted(names), key=len)
         return found
 

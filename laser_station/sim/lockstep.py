@@ -285,8 +285,7 @@ class TimeMaster:
             self._coast = {
                 "hist": np.zeros(5), "hist_t": np.zeros(2, dtype=np.int64),
                 "hist_rest": np.zeros((2, 3)), "out": np.zeros(5), "hold_len": 10 + n,
-                "values": np.zeros(2 * n + 1), "looks_at": None, "looks_of": None,
-                "sin_eps": np.array([math.sin(m.min_elevation_rad) for m in pol.models])}
+                "values": np.zeros(2 * n + 1), "looks_at": None, "looks_of": None}
         self._observe()
 
     def _observe(self, looks=None, hp_m=None) -> None:
@@ -392,8 +391,7 @@ class TimeMaster:
         m = self.propagator.mass_kg
         dt_s = dt_ns / NS_PER_S
         dv = _norm3(total) / m * dt_s
-        vx, vy, vz = self.y[3:].tolist()
-        speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+        speed = _norm3(self.y[3:])
         if dv <= HELD_DV_FRACTION * speed:
             return
         name = max(forces_N, key=lambda k: _norm3(forces_N[k]))
@@ -523,7 +521,7 @@ class TimeMaster:
         looks = c["looks_at"] if c["looks_of"] is self._looks else np.array(self._looks)
         out, hold = c["out"], np.empty(c["hold_len"])
         cap = fast_stepping.plan_coast(t_ns, t_s, y, other, prop.mass_kg, prop.hold_network,
-                                       h, ht, hr, looks, c["sin_eps"], cap, pol.coarse_ns,
+                                       h, ht, hr, looks, pol.sin_eps(), cap, pol.coarse_ns,
                                        pol.min_ns, pol.max_ns, pol.drag_rtol, out, hold)
         kd, shape = float(out[0]), float(out[1])
         older = None if hist is None or hist[4] != shape else (hist[0], hist[1], hist[2])

@@ -370,15 +370,22 @@ class StepPolicy:
         perigee plus the highest station's), so the time to close that distance bounds it
         too. Times 0.9 for the speed's change, and never less than ``min_ns``.
         """
+        net, sin_eps = self.reach_args()
+        return fast_stepping.reach_ns(y, np.array(looks, dtype=np.float64), net, sin_eps,
+                                      self.min_ns, self.max_ns)
+
+    def reach_args(self) -> tuple:
+        """The compiled bound's station arguments (``fast.stepping``, shared with the
+        laser-off steps): the stations' packed models and sin(epsilon), made once."""
         if self._reach_args is None:
-            # The compiled bound (``fast.stepping``, shared with the laser-off steps): the
-            # stations' packed models and sin(epsilon), made once.
             self._reach_args = (
                 fast.StationNetwork(tuple(self.models)).packed,
                 np.array([math.sin(m.min_elevation_rad) for m in self.models]))
-        net, sin_eps = self._reach_args
-        return fast_stepping.reach_ns(y, np.array(looks, dtype=np.float64), net, sin_eps,
-                                      self.min_ns, self.max_ns)
+        return self._reach_args
+
+    def sin_eps(self) -> np.ndarray:
+        """sin(epsilon) of each station, in station order."""
+        return self.reach_args()[1]
 
 
 @dataclass

@@ -30,15 +30,21 @@ class BadDrag(Node):
         self.pub.publish(out)
 
 
-def main():
+def spin_user_node(make) -> None:
+    """What a user's node script does: rclpy from argv, the node ``make(args)`` of the
+    arguments left (ROS ones removed), spun until Ctrl-C or shutdown. Shared by the test
+    nodes of this folder."""
     rclpy.init(args=sys.argv)
-    args = rclpy.utilities.remove_ros_args(sys.argv)
-    node = BadDrag(args[1] if len(args) > 1 else "nan", args[2] if len(args) > 2 else
-                   "drag/force")
+    node = make(rclpy.utilities.remove_ros_args(sys.argv))
     try:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+
+
+def main():
+    spin_user_node(lambda args: BadDrag(args[1] if len(args) > 1 else "nan",
+                                        args[2] if len(args) > 2 else "drag/force"))
 
 
 if __name__ == "__main__":

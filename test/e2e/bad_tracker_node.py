@@ -8,12 +8,10 @@ The node is named bad_tracker, so an error that names it names the culprit; its
 child_frame_id is the default scenario's station.
 """
 
-import sys
 import time
 
+from bad_force_node import spin_user_node  # this script's folder is on sys.path[0]
 from nav_msgs.msg import Odometry
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 NS_PER_S = 1_000_000_000
@@ -47,13 +45,7 @@ class BadTracker(Node):
 
 
 def main():
-    rclpy.init(args=sys.argv)
-    args = rclpy.utilities.remove_ros_args(sys.argv)
-    node = BadTracker(args[1] if len(args) > 1 else "nan")
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+    spin_user_node(lambda args: BadTracker(args[1] if len(args) > 1 else "nan"))
 
 
 if __name__ == "__main__":

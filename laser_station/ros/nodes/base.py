@@ -37,6 +37,14 @@ UNNAMED = "a node not yet named"
 UNNAMED_GRACE_s = 2.0
 
 
+def publisher_names(node, topic: str) -> list[str]:
+    """``/NS/NAME`` of each publisher of ``topic`` that ``node`` (any rclpy node) sees on the
+    graph, :data:`UNNAMED` for one whose node the graph has not learnt the name of yet."""
+    return [UNNAMED if i.node_name == UNKNOWN_NODE else
+            f"{i.node_namespace.rstrip('/')}/{i.node_name}"
+            for i in node.get_publishers_info_by_topic(topic)]
+
+
 def _descriptor(f, section: str) -> ParameterDescriptor:
     m = f.metadata
     unit = f" [{m['unit']}]" if m["unit"] else ""
@@ -313,13 +321,11 @@ class ScenarioNode(Node):
         """
         end = time.monotonic() + wait_s
         while True:
-            infos = self.get_publishers_info_by_topic(topic)
-            if all(i.node_name != UNKNOWN_NODE for i in infos) or time.monotonic() >= end:
+            names = publisher_names(self, topic)
+            if UNNAMED not in names or time.monotonic() >= end:
                 break
             time.sleep(0.02)
-        names = sorted({UNNAMED if i.node_name == UNKNOWN_NODE else
-                        f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos})
-        return ", ".join(names) if names else "no publisher"
+        return ", ".join(sorted(set(names))) if names else "no publisher"
 
     def on_built(self) -> None:
         """Called by a warm node process (:func:`serve_node`) once the run's node is built
@@ -384,6 +390,28 @@ class ParentWatch:
                 "(the bag is closed on the way out)")
 
 
+def _spin_until_done(node, executor, watch, turn_s: float, stop=None) -> int:
+    """Turn ``executor`` until ``node`` is done (or ``stop``, a ``threading.Event``, is set):
+    EXIT_OK, or EXIT_FAILED once the process that started this one is gone."""
+    while not node.done and not (stop is not None and stop.is_set()):
+        executor.spin_once(timeout_sec=turn_s)
+        if watch.gone():
+            print(f"{node.get_name()}: {watch.reason()}", file=sys.stderr)
+            return EXIT_FAILED
+    return EXIT_OK
+
+
+def _shut_down(node, code: int) -> int:
+    """``node.on_shutdown()``; the run's exit code from ``code`` and the node's."""
+    code = code or node.exit_code
+    try:
+        node.on_shutdown()
+    except Exception as exc:  # noqa: BLE001 - report, then exit non-zero
+        print(f"{node.get_name()}: shutdown failed: {exc}", file=sys.stderr)
+        code = code or EXIT_FAILED
+    return code
+
+
 def spin_node(node_class, args=None) -> int:
     """Create ``node_class``, spin it with the EventsExecutor until done or shut down.
 
@@ -402,25 +430,14 @@ def spin_node(node_class, args=None) -> int:
         # spin_once() does both.
         executor = EventsExecutor()
         executor.add_node(node)
-        watch = ParentWatch()
-        while not node.done:
-            executor.spin_once(timeout_sec=0.2)
-            if watch.gone():
-                print(f"{node.get_name()}: {watch.reason()}", file=sys.stderr)
-                code = EXIT_FAILED
-                break
+        code = _spin_until_done(node, executor, ParentWatch(), 0.2)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except SystemExit as exc:
         code = int(exc.code or 0)
     finally:
         if node is not None:
-            code = code or node.exit_code
-            try:
-                node.on_shutdown()
-            except Exception as exc:  # noqa: BLE001 - report, then exit non-zero
-                print(f"{node.get_name()}: shutdown failed: {exc}", file=sys.stderr)
-                code = code or EXIT_FAILED
+            code = _shut_down(node, code)
             node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
@@ -508,8 +525,8 @@ def serve_node(node_class, next_job, report) -> int:
     ``stop`` and ``go`` are ``threading.Event`` s: ``stop`` set when the run is to end (the
     nodes other than the propagator wait for more steps until then), ``go`` once the node may
     start (the propagator is built with the others but held until each of them is built: their
-    endpoints stay on the graph from run to run, so the graph cannot tell). None from ``next_job``: no more runs. The
-    first run makes ``node_class(cli_args=ros_args, warm=True)``; each later one
+    endpoints stay on the graph from run to run, so the graph cannot tell). None from
+    ``next_job``: no more runs. The first run makes ``node_class(cli_args=ros_args, warm=True)``; each later one
     :meth:`ScenarioNode.rebuild` s it from its own parameter file (a new node's attributes on
     the same rcl node and endpoints). ``report(code)`` is called with each run's exit code
     once its node has stopped (``on_shutdown``: the bag is closed). A run that fails destroys
@@ -543,12 +560,7 @@ def serve_node(node_class, next_job, report) -> int:
                     node.on_built()
                 # The EventsExecutor has no guard conditions (and its wake() does not end a
                 # spin_once): short turns, so that a stop is seen within WARM_TURN_S.
-                while not node.done and not stop.is_set():
-                    executor.spin_once(timeout_sec=WARM_TURN_S)
-                    if watch.gone():
-                        print(f"{node.get_name()}: {watch.reason()}", file=sys.stderr)
-                        code = EXIT_FAILED
-                        break
+                code = _spin_until_done(node, executor, watch, WARM_TURN_S, stop)
             except (KeyboardInterrupt, ExternalShutdownException):
                 return EXIT_FAILED if node is None else (node.exit_code or EXIT_OK)
             except Exception:  # noqa: BLE001 - the node's constructor or a callback
@@ -557,12 +569,7 @@ def serve_node(node_class, next_job, report) -> int:
                 code = EXIT_FAILED
             finally:
                 if node is not None:
-                    code = code or node.exit_code
-                    try:
-                        node.on_shutdown()
-                    except Exception as exc:  # noqa: BLE001 - report, then a non-zero code
-                        print(f"{node.get_name()}: shutdown failed: {exc}", file=sys.stderr)
-                        code = code or EXIT_FAILED
+                    code = _shut_down(node, code)
                     if executor is not None:
                         executor.shutdown()
                     if code == EXIT_OK and rclpy.ok():

@@ -48,6 +48,7 @@ from laser_station.ros.nodes.base import (
     ScenarioNode,
     UNNAMED_GRACE_s,
     exit_process,
+    publisher_names,
     spin_node,
 )
 from laser_station.sim import assembly
@@ -164,9 +165,7 @@ class PropagatorNode(ScenarioNode):
         me = self.get_fully_qualified_name()
         others, unnamed = set(), False
         for topic in (contract.STATE.in_network(), contract.CLOCK.name):
-            names = [UNNAMED if i.node_name == UNKNOWN_NODE else
-                     f"{i.node_namespace.rstrip('/')}/{i.node_name}"
-                     for i in self.get_publishers_info_by_topic(topic)]
+            names = publisher_names(self, topic)
             if me in names:
                 names.remove(me)  # one is ours; a second of our name is another node's
             unnamed |= UNNAMED in names
