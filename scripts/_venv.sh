@@ -47,4 +47,4 @@ if [[ ! -f $fast_dir/__pycache__/.sources-sha256 \
 fi
 # Compile the numba kernels into their on-disk cache once (seconds after an edit of physics/fast/,
 # a fraction of a second otherwise), so that node processes start without compiling.
-"$VENV/bin/python" -c "from laser_station.physics import fast; fast.warm_up()"
+"$VENV/bin/python" -c "from laser_station.sim import engine; engine.warm_up()"

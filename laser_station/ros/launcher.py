@@ -162,8 +162,8 @@ def main(argv: list[str]) -> int:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the orchestrator stops us (stdin)
     for spec in specs:
         importlib.import_module(spec["module"])
-    from laser_station.physics import fast
-    fast.warm_up()  # numba's start-up and the kernels, once for every child
+    from laser_station.sim import engine
+    engine.warm_up()  # numba's start-up and every kernel a run calls, once for every child
     closed, pending = _stdin_closed()
     if closed:
         return EXIT_NOT_STARTED

@@ -309,11 +309,13 @@ def default_record(s: Scenario) -> str:
 
 def params_for(s: Scenario, out_dir: Path, record: bool, storage: str,
                extra_force_topics: list[str], record_mode: str | None = None,
-               viz: bool = True) -> dict:
+               viz: bool = True, first_step_timeout_s: float = 60.0) -> dict:
     """Per-node entries of the parameter file: {node key: (sections, extra[, scenario])}.
 
     ``record_mode``: the recorder's ``all`` or ``passes`` (None: :func:`default_record`).
     ``viz``: the recorder draws the viewer's topics (``viz/markers``, ``viz/subsatellite``).
+    ``first_step_timeout_s``: how long the propagator waits for the first step's answers
+    (start-up: ``run``'s ``connect_timeout_s``), where later steps get ``answer_timeout_s``.
 
     A network's station nodes get their station's one-station view under their fully
     qualified name (``/NAME/tracker``), so a node written for one station works in a network.
@@ -336,7 +338,8 @@ def params_for(s: Scenario, out_dir: Path, record: bool, storage: str,
                                   "beam_topics": beams,
                                   "ack_topics": [contract.RECORDER_ACK.name] if record
                                   else [""],
-                                  "peer_topics": contract.track_topics(s)}),
+                                  "peer_topics": contract.track_topics(s),
+                                  "first_step_timeout_s": float(first_step_timeout_s)}),
         **stations,
         "drag": (sections, {}),
         "recorder": (sections, {"bag_path": str(out_dir / "bag"), "storage": storage,
@@ -846,7 +849,8 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
     try:
         logs.mkdir(parents=True, exist_ok=True)
         write_params_file(params_file, s, params_for(s, out_dir, record, storage,
-                                                     extra_force_topics, record_mode, viz))
+                                                     extra_force_topics, record_mode, viz,
+                                                     connect_timeout_s))
         env = node_env(domain_id, logs / "ros", localhost=not external)
         env["LASER_STATION_PARAMS"] = str(params_file)
         env[WATCH_PARENT_VAR] = "1"  # the nodes end when this process is gone (even SIGKILLed)
@@ -937,9 +941,13 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
             for p in procs:
                 if p is not prop and p.poll() is not None:
                     raise RunError(_exit_error(p))
-            if connected and time.monotonic() - last_beat > silence_timeout_s + 5.0:
-                raise RunError(f"node propagator fell silent for more than "
-                               f"{silence_timeout_s + 5.0:g} s")
+            # Until the first step is answered, silence is start-up (a node loading or
+            # compiling at its first message, a slow machine): --connect-timeout allows it.
+            allowed_s = silence_timeout_s + 5.0 if monitor.last_steps else max(
+                connect_timeout_s, silence_timeout_s) + 5.0
+            if connected and time.monotonic() - last_beat > allowed_s:
+                raise RunError(f"node propagator fell silent for more than {allowed_s:g} s"
+                               + ("" if monitor.last_steps else " before its first step"))
         if not monitor.finished():
             monitor.spin(0.3)  # the summary may still be on its way
     except RunError as exc:
@@ -1079,6 +1087,7 @@ class _Monitor:
         self._beat = None
         self.last_t_s = self.last_perigee_km = None
         self.last_engagements = 0
+        self.last_steps = 0  # steps answered, as the propagator last said
 
     def _on_diag(self, msg):
         # The propagator's status is the run's heartbeat and its progress (for people only).
@@ -1091,6 +1100,7 @@ class _Monitor:
                 self.last_t_s = float(values["t_s"])
                 self.last_perigee_km = float(values.get("perigee_altitude_km", "nan"))
                 self.last_engagements = int(values.get("engagements", "0"))
+                self.last_steps = int(values.get("sim_steps", "0"))
 
     def _on_summary(self, msg):
         self.summary = msg.data

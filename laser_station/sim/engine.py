@@ -28,7 +28,7 @@ from laser_station.sim.lockstep import StepError, TimeMaster
 from laser_station.sim.reference import run_reference
 from laser_station.sim.result import SimResult, StepRecorder
 
-__all__ = ["StepError", "simulate", "simulate_reference"]
+__all__ = ["StepError", "simulate", "simulate_reference", "warm_up"]
 
 
 def simulate(s: Scenario, progress: Callable[[float, float, int], None] | None = None,
@@ -94,6 +94,26 @@ def simulate(s: Scenario, progress: Callable[[float, float, int], None] | None =
                         timeseries=rec.columns() if record else {},
                         decimate_s=s.output.decimate_s if record else math.nan,
                         series_stride=rec.stride)
+
+
+def warm_up() -> float:
+    """Compile (or load from numba's cache) every kernel a run calls; return the seconds taken.
+
+    :func:`laser_station.physics.fast.warm_up` calls each public kernel once; the stepping
+    engine also calls kernels of ``fast.stepping`` with its own arrays, so the schema's default
+    scenario (the thesis baseline: coasting, one engagement, drag, the perigee stop) is run
+    too, without a time series (about 0.2 s once compiled). A kernel compiled during a node's
+    first step instead stalled the lockstep by 7-15 s on a fresh clone (issue 18);
+    ``test/physics/test_warm_up.py`` checks that runs of the other models compile nothing
+    more.
+    """
+    from laser_station.physics import fast
+    from laser_station.scenario import load_scenario
+
+    t0 = time.perf_counter()
+    fast.warm_up()
+    simulate(load_scenario(None), record=False)
+    return time.perf_counter() - t0
 
 
 def laser_key(s: Scenario, station: str) -> str:

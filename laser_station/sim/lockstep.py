@@ -625,11 +625,16 @@ class StepBarrier:
         while the endpoints of other nodes still match one another; a quick resend costs
         nothing (every answer is repeated, every repeat ignored), a fixed wait before the
         first step costs every run.
+    first_timeout_s : float or None, s
+        ``timeout_s`` of the first step (None: the same): start-up, where a node may load or
+        compile at its first message, or a loaded machine start it late.
     """
 
     def __init__(self, force_topics, ack_topics, resend_s: float, timeout_s: float,
-                 data_topics=(), first_resend_s: float | None = None):
+                 data_topics=(), first_resend_s: float | None = None,
+                 first_timeout_s: float | None = None):
         self.first_resend_s = float(resend_s if first_resend_s is None else first_resend_s)
+        self.first_timeout_s = float(timeout_s if first_timeout_s is None else first_timeout_s)
         self.opened = 0  # steps opened so far
         self.force_topics = list(force_topics)
         self.ack_topics = list(ack_topics)
@@ -690,11 +695,17 @@ class StepBarrier:
                 + [t for t in self.ack_topics if t not in self.acks]
                 + [t for t in self.data_topics if t not in self.data])
 
+    @property
+    def step_timeout_s(self) -> float:
+        """The current step's timeout (s): ``first_timeout_s`` for the first, else
+        ``timeout_s``."""
+        return self.first_timeout_s if self.opened == 1 else self.timeout_s
+
     def poll(self, now_s: float) -> str:
         """``"wait"``, ``"resend"`` (then call :meth:`resent`) or ``"timeout"``."""
         if self.complete:
             return "wait"
-        if now_s - self.opened_s > self.timeout_s:
+        if now_s - self.opened_s > self.step_timeout_s:
             return "timeout"
         if now_s - self.sent_s > (self.first_resend_s if self.opened == 1 else self.resend_s):
             return "resend"

@@ -137,8 +137,8 @@ class ScenarioNode(Node):
             if self.KERNELS:
                 # Compile or load the numba kernels before this node appears on the graph, so
                 # that a cold cache never stalls the lockstep.
-                from laser_station.physics import fast
-                fast.warm_up()
+                from laser_station.sim import engine
+                engine.warm_up()
             if warm:
                 self._pool = _EndpointPool(self)
         self.diagnostics_pub = self.create_publisher(

@@ -11,7 +11,7 @@
 | Input | each of ``ack_topics`` | std_msgs/Header | the recorder has written step t_k |
 | Input | each of ``beam_topics`` | sensor_msgs/JointState | a pulsed laser's step (its heating, for the target's temperature) |
 | Input | each station's ``tracker/track`` | nav_msgs/Odometry | observed, not awaited: only its stamp, to name a silent tracker |
-| Parameters | the scenario; ``force_topics``, ``laser_force_topics``, ``beam_topics``, ``ack_topics``, ``peer_topics``, ``answer_timeout_s``, ``resend_s``, ``first_resend_s``, ``start_timeout_s``, ``start_delay_s`` | | |
+| Parameters | the scenario; ``force_topics``, ``laser_force_topics``, ``beam_topics``, ``ack_topics``, ``peer_topics``, ``answer_timeout_s``, ``first_step_timeout_s``, ``resend_s``, ``first_resend_s``, ``start_timeout_s``, ``start_delay_s`` | | |
 
 Each step: publish /clock and the state at t_k, wait for one message stamped t_k on every force
 and ack topic, check each (stamp, frame "eci", finite), sum the forces in ``force_topics`` order,
@@ -86,6 +86,9 @@ class PropagatorNode(ScenarioNode):
                                             "recorder's") if t]
         answer_timeout_s = param("answer_timeout_s", 5.0,
                                  "a step without all answers after this wall time fails [s]")
+        first_step_timeout_s = param(
+            "first_step_timeout_s", 60.0, "the first step without all answers after this wall "
+            "time fails: start-up (a node that loads or compiles at its first message) [s]")
         resend_s = param("resend_s", 1.0, "resend a step unanswered for this long [s]")
         first_resend_s = param("first_resend_s", 0.1,
                                "resend the first step unanswered for this long (a message "
@@ -101,7 +104,7 @@ class PropagatorNode(ScenarioNode):
                              s.station_names(), assembly.target_heat(s))
         self.barrier = StepBarrier(self.force_topics, self.ack_topics, resend_s,
                                    answer_timeout_s, [t for t in self.beam_topics if t],
-                                   first_resend_s)
+                                   first_resend_s, max(first_step_timeout_s, answer_timeout_s))
         self.scenario_yaml = yaml.safe_dump(s.to_dict(), sort_keys=False)
 
         self.force_subs = [self.sub(contract.spec_of(t), self._force_cb(t), topic=t)
@@ -228,7 +231,8 @@ class PropagatorNode(ScenarioNode):
         """The step's silent topics and their publishers; a laser whose station's track of the
         step never came is waiting for its tracker: the tracker first, with its last stamp."""
         t_ns = self.tm.t_ns
-        head = f"no answer to step t = {self.tm.t_s:.3f} s within {self.barrier.timeout_s:g} s"
+        head = (f"no answer to step t = {self.tm.t_s:.3f} s within "
+                f"{self.barrier.step_timeout_s:g} s")
         missing = self.barrier.missing()
         blocked = [t for t in missing if t in self.track_of
                    and self.track_ns[self.track_of[t]] != t_ns]
