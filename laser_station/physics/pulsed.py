@@ -12,11 +12,15 @@ module equal to them.
 - :class:`TargetHeat`: the target's lumped temperature under a piecewise constant heating
   power, and the firing limit that keeps it below the melting point.
 
-The force follows the thesis's ``F = Cm I G k`` (``laser.py``) with the effective intensity
-``I = f_rep E_int / A_proj``: the power the target intercepts spread over its mean projected
-area. When the spot covers the target this is the intensity in the beam, so the model
-reduces to the intensity model; when the target is larger than the spot the force is capped
-at the whole beam's power. Sources and every equation: ``docs/laser_model.md``.
+The impulse of a pulse is the thesis's ``F = Cm I G k`` (``laser.py``) for one pulse,
+``J = Cm (E_int / A_proj) G k`` (:meth:`PulsedLaser.impulse_N_s`), and the pulse train's mean
+force is ``f_rep J`` (:meth:`PulsedLaser.force_N`): the lockstep and the budget both take the
+impulse from there. ``E_int / A_proj`` is the fluence the target intercepts spread over its
+mean projected area; when the spot covers the target it is the fluence in the beam, so the
+model reduces to the intensity model; when the target is larger than the spot the impulse is
+capped at the whole pulse's. ``G k`` is not ``A_proj k``: each lit element recoils along its
+normal, so a sphere takes ``(2/3) pi R^2`` along the beam, not ``pi R^2``, and a cube ``s^2``,
+not ``1.5 s^2``. Sources and every equation: ``docs/laser_model.md``.
 """
 
 from __future__ import annotations
@@ -25,6 +29,8 @@ from dataclasses import dataclass
 import math
 from typing import NamedTuple
 
+import numpy as np
+
 from laser_station.physics.ablation import AblationRegime, STEFAN_BOLTZMANN_W_m2_K4
 from laser_station.physics.beam import (
     A_PHIPPS_LODR,
@@ -32,6 +38,7 @@ from laser_station.physics.beam import (
     KASTEN_YOUNG_1989,
     SEEING_FWHM_PER_LAMBDA_OVER_R0,
 )
+from laser_station.physics.laser import laser_force_N
 
 #: The target's temperature without the laser (K): its start, and the radiative sink that keeps
 #: it there (sunlight and the Earth's infrared absorbed, averaged over an orbit; a LEO
@@ -56,10 +63,14 @@ class PulseFigures(NamedTuple):
         The part of the pulse the target's mean projected area takes.
     coupling_N_s_J : float, N s/J (= N/W)
         Cm at that fluence (0 below threshold).
-    impulse_per_pulse_N_s : float, N s
-        Cm E_int.
     heat_per_pulse_J : float, J
         eta_res E_int, the heat the pulse leaves in the target.
+
+    Notes
+    -----
+    No impulse here: it needs the target's area matrix and the beam's direction
+    (:meth:`PulsedLaser.impulse_N_s`). ``Cm E_int`` would be the impulse of a flat target at
+    normal incidence, not of a sphere or a cube.
     """
 
     spot_diameter_m: float
@@ -67,7 +78,6 @@ class PulseFigures(NamedTuple):
     fluence_J_m2: float
     intercepted_energy_J: float
     coupling_N_s_J: float
-    impulse_per_pulse_N_s: float
     heat_per_pulse_J: float
 
 
@@ -134,8 +144,7 @@ class PulsedLaser:
         spot_area = 0.25 * math.pi * spot * spot
         fluence = trans * self.pulse_energy_J / spot_area
         e_int = trans * self.pulse_energy_J * min(1.0, self.target_area_m2 / spot_area)
-        cm = self.coupling_N_s_J(fluence)
-        return PulseFigures(spot, trans, fluence, e_int, cm, cm * e_int,
+        return PulseFigures(spot, trans, fluence, e_int, self.coupling_N_s_J(fluence),
                             self.residual_heat_fraction * e_int)
 
     def coupling_N_s_J(self, fluence_J_m2: float) -> float:
@@ -143,10 +152,42 @@ class PulsedLaser:
         may put another published law here (``examples/phipps_laser``)."""
         return coupling_N_s_J(fluence_J_m2, self.regime)
 
-    def effective_intensity_W_m2(self, figures: PulseFigures) -> float:
-        """``f_rep E_int / A_proj`` (W/m^2): the intensity that, through the area matrix,
-        gives the pulse train's mean force ``F = Cm I G k``."""
-        return self.repetition_rate_Hz * figures.intercepted_energy_J / self.target_area_m2
+    def impulse_N_s(self, figures: PulseFigures, G_m2, k_unit) -> np.ndarray:
+        """The impulse one pulse gives the target, ``J = Cm (E_int / A_proj) G k``.
+
+        The one conversion from fluence to momentum: the lockstep's force
+        (:meth:`force_N`) and ``laser-station budget`` both come from here.
+
+        Parameters
+        ----------
+        figures : PulseFigures
+            The pulse at this geometry (:meth:`at`).
+        G_m2 : (3, 3) array_like, m^2
+            The target's area matrix, eci (``laser.area_matrix``).
+        k_unit : (3,) array_like
+            Unit line of sight, station to target, eci.
+
+        Returns
+        -------
+        (3,) ndarray, N s, eci
+            Along k for a sphere (``|J| = (2/3) pi R^2 Cm E_int / A_proj``) and a cube
+            (``s^2 Cm E_int / A_proj``); along the plate's normal for a plate.
+
+        Notes
+        -----
+        Karampudi (2019) Eq. 3.4/3.5 with the area matrix of Liedahl et al. (2013), for one
+        pulse: ``F = Cm I G k`` is linear in I, so the pulse's fluence in its place gives the
+        pulse's impulse (Cm in N s/J). ``E_int / A_proj`` is the beam's fluence while the spot
+        covers the target; Cm is the one of the beam's fluence on every lit element (the
+        lower fluence an oblique element receives does not change its Cm here).
+        """
+        return laser_force_N(figures.coupling_N_s_J,
+                             figures.intercepted_energy_J / self.target_area_m2, G_m2, k_unit)
+
+    def force_N(self, figures: PulseFigures, G_m2, k_unit) -> np.ndarray:
+        """The pulse train's mean force ``F = f_rep J`` (N, (3,) eci; ``ablation.mean_force_N``)
+        with J of :meth:`impulse_N_s` (same arguments)."""
+        return self.repetition_rate_Hz * self.impulse_N_s(figures, G_m2, k_unit)
 
     def heating_power_W(self, figures: PulseFigures) -> float:
         """Mean heating power of the pulse train, ``f_rep eta_res E_int`` (W)."""

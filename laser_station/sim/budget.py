@@ -5,8 +5,11 @@ station, with the scenario's ``laser.*`` hardware keys (``laser.model: pulsed``'
 used here whatever ``laser.model`` says) and the debris' size, mass and material: spot
 diameter, transmission, fluence, the fraction of the pulse the target intercepts, Cm, impulse
 and delta-v per pulse and per engagement, heat per pulse, and the firing time to melting. The
-equations and their sources are in ``docs/laser_model.md`` (``physics/beam.py``,
-``physics/ablation.py``); this module only reads the scenario and tabulates.
+impulse is the one the lockstep applies, ``J = Cm (E_int / A_proj) G k``
+(``pulsed.PulsedLaser.impulse_N_s``): for a sphere ``(2/3) pi R^2`` of fluence along the line
+of sight, not ``pi R^2``. The equations and their sources are in ``docs/laser_model.md``
+(``physics/beam.py``, ``physics/ablation.py``, ``physics/pulsed.py``); this module only reads
+the scenario and tabulates.
 """
 
 from __future__ import annotations
@@ -33,17 +36,36 @@ def regime_of(s: Scenario) -> ablation.AblationRegime:
     return ablation.aluminium_regime(s.laser.wavelength_m, s.laser.pulse_duration_s)
 
 
-def at(s: Scenario, range_m: float, elevation_rad: float) -> dict:
+def at(s: Scenario, range_m: float, elevation_rad: float, los_eci=None) -> dict:
     """The budget at one slant range (m) and elevation (rad) of the line of sight.
 
-    The pulse is ``assembly.pulsed_laser(s).at`` (the lockstep's pulsed laser evaluates the
-    same); the firing time to melting starts from ``pulsed.AMBIENT_TEMPERATURE_K``, which is
-    also the radiative sink.
+    The pulse is ``assembly.pulsed_laser(s).at`` and its impulse
+    ``PulsedLaser.impulse_N_s`` (what the lockstep's pulsed laser applies at that geometry);
+    the firing time to melting starts from ``pulsed.AMBIENT_TEMPERATURE_K``, which is also the
+    radiative sink.
+
+    Parameters
+    ----------
+    s : Scenario
+    range_m : float, m
+    elevation_rad : float, rad
+    los_eci : (3,) array_like or None
+        The line of sight, station to target, eci (any length). Needed for a plate (its
+        impulse depends on the beam's direction against ``debris.plate_normal_eci``); a sphere's
+        or a cube's impulse is the same along any line of sight.
 
     Returns
     -------
     dict
-        SI values, keys named with their units (PINNED among them).
+        SI values, keys named with their units (PINNED among them). ``impulse_per_pulse_N_s``
+        is ``|J|``, ``impulse_along_los_N_s`` is ``J . k`` (equal for a sphere and a cube,
+        whose impulse is along the line of sight); the delta-v and the mean force are of
+        ``|J|``.
+
+    Raises
+    ------
+    ScenarioError
+        A plate without ``los_eci``.
     """
     require_in_range("range_m", range_m, 0.0, 1.0e9, "m", low_open=True)
     require_in_range("elevation_rad", elevation_rad, 0.0, 0.5 * math.pi, "rad")
@@ -52,7 +74,18 @@ def at(s: Scenario, range_m: float, elevation_rad: float) -> dict:
     laser = assembly.pulsed_laser(s)
     regime = laser.regime
     fig = laser.at(range_m, elevation_rad)
-    impulse = fig.impulse_per_pulse_N_s
+    G = assembly.area_matrix_m2(s)
+    if los_eci is None:
+        if not np.array_equal(G, G[0, 0] * np.eye(3)):
+            raise ScenarioError(
+                f"debris.shape = {d.shape!r}: its impulse depends on the line of sight's "
+                "direction, which a range and an elevation do not fix; omit --range-km and "
+                "--elevation-deg (the budget along the first pass)")
+        k = np.array([0.0, 0.0, 1.0])  # G = g I: any direction stands for the line of sight
+    else:
+        k = np.asarray(los_eci, dtype=float) / np.linalg.norm(los_eci)
+    j_vec = laser.impulse_N_s(fig, G, k)
+    impulse = float(np.linalg.norm(j_vec))
     melt_s = ablation.firing_time_limit_s(laser.heating_power_W(fig), d.mass_kg,
                                           assembly.radiating_area_m2(s), AMBIENT_TEMPERATURE_K,
                                           mat, environment_temperature_K=AMBIENT_TEMPERATURE_K)
@@ -64,6 +97,7 @@ def at(s: Scenario, range_m: float, elevation_rad: float) -> dict:
         "optimum_fluence_J_m2": regime.optimum_fluence_J_m2,
         "intercepted_fraction": fig.intercepted_energy_J / la.pulse_energy_J,
         "coupling_N_per_W": fig.coupling_N_s_J, "impulse_per_pulse_N_s": impulse,
+        "impulse_along_los_N_s": float(j_vec @ k),
         "delta_v_per_pulse_m_s": impulse / d.mass_kg,
         "mean_force_N": float(ablation.mean_force_N(la.repetition_rate_Hz, impulse)),
         "pulses_per_engagement": per_engagement,
@@ -90,9 +124,9 @@ def along_first_pass(s: Scenario, station: str | None = None, samples: int = 7,
     for k in range(samples):
         t = first["aos_s"] + (first["los_s"] - first["aos_s"]) * k / (samples - 1)
         r, v = traj(t)
-        el, rng, rr, _ = fast.look(t, np.concatenate([r[:, 0], v[:, 0]]), model)
-        row = at(view, rng, el)
-        row.update(t_s=t, range_rate_m_s=rr)
+        g = fast.line_of_sight(t, np.concatenate([r[:, 0], v[:, 0]]), model)
+        row = at(view, float(g[7]), float(g[6]), los_eci=g[:3])
+        row.update(t_s=t, range_rate_m_s=float(g[8]))
         rows.append(row)
     return first, rows
 

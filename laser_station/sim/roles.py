@@ -148,10 +148,10 @@ class PulsedLaserController:
 
     Per step, from the track alone: slant range |los|, elevation above the station's geodetic
     horizon, then :meth:`PulsedLaser.at` (spot, transmission, fluence, Cm, intercepted energy)
-    and ``F = Cm (f_rep E_int / A_proj) G k``. It fires under the :class:`EngagementPolicy` and
-    two hardware limits: no firing below the ablation threshold (no impulse), and none that
-    could take the target to its melting point within one fine step
-    (:meth:`TargetHeat.allows`). Firing steps are fine steps (the debris is visible and
+    and :meth:`PulsedLaser.force_N`, ``F = f_rep Cm (E_int / A_proj) G k``. It fires under the
+    :class:`EngagementPolicy` and two hardware limits: no firing below the ablation threshold
+    (no impulse), and none that could take the target to its melting point within one fine
+    step (:meth:`TargetHeat.allows`). Firing steps are fine steps (the debris is visible and
     approaching), so the limit holds at every step's end.
 
     Attributes
@@ -205,13 +205,13 @@ class PulsedLaserController:
         fig = None
         allowed = False
         if visible:
-            fig = self.laser.at(float(np.linalg.norm(track.los_eci_m)),
-                                self.elevation_rad(t, track.los_eci_m))
+            z = float(np.linalg.norm(track.los_eci_m))
+            fig = self.laser.at(z, self.elevation_rad(t, track.los_eci_m))
             power = self.laser.heating_power_W(fig)
+            force = self.laser.force_N(fig, self.G_m2, track.los_eci_m / z)
 
             def allowed():
-                return fig.impulse_per_pulse_N_s > 0.0 and self.heat.allows(power,
-                                                                            self.fine_step_s)
+                return bool(force.any()) and self.heat.allows(power, self.fine_step_s)
         firing = self.policy.update(t, visible, approaching, perigee_reached, allowed)
         self._power_W = power if firing else 0.0
         if fig is None:
@@ -221,9 +221,7 @@ class PulsedLaserController:
                              self._power_W, self.heat.temperature_K)
         if not firing:
             return _ZERO3, False
-        k = track.los_eci_m / np.linalg.norm(track.los_eci_m)
-        return laser_force_N(fig.coupling_N_s_J, self.laser.effective_intensity_W_m2(fig),
-                             self.G_m2, k), True
+        return force, True
 
 
 @dataclass

@@ -79,7 +79,9 @@ def test_phipps_coupling_is_zero_below_threshold_and_peaks_at_optimum():
     # Only Cm differs from the core: the optics of a pulse are the same numbers.
     a, b = core.at(400e3, 1.0), law.at(400e3, 1.0)
     assert a[:4] == b[:4] and a.coupling_N_s_J != b.coupling_N_s_J
-    assert b.impulse_per_pulse_N_s == b.coupling_N_s_J * b.intercepted_energy_J
+    G, k = assembly.area_matrix_m2(s), np.array([0.0, 0.0, 1.0])
+    ja, jb = core.impulse_N_s(a, G, k), law.impulse_N_s(b, G, k)
+    assert jb == pytest.approx(ja * (b.coupling_N_s_J / a.coupling_N_s_J), rel=1e-14)
 
 
 def test_phipps_laser_run_finishes_and_differs_from_builtin(tmp_path):

@@ -36,9 +36,12 @@ def test_budget_composes_the_beam_and_ablation_physics():
     assert b["spot_diameter_m"] == spot and b["transmission"] == trans
     assert b["fluence_J_m2"] == phi
     assert b["coupling_N_per_W"] == cm
-    assert b["impulse_per_pulse_N_s"] == pytest.approx(cm * e_int, rel=1e-15)
-    assert b["delta_v_per_pulse_m_s"] == pytest.approx(cm * e_int / s.debris.mass_kg,
-                                                       rel=1e-15)
+    # A sphere takes (2/3) pi R^2 of fluence along the beam (its area matrix), not the
+    # Cm E_int of a disc of its cross-section facing the beam; all of it along the line of sight.
+    j = 2.0 / 3.0 * cm * e_int
+    assert b["impulse_per_pulse_N_s"] == pytest.approx(j, rel=1e-15)
+    assert b["impulse_along_los_N_s"] == pytest.approx(j, rel=1e-15)
+    assert b["delta_v_per_pulse_m_s"] == pytest.approx(j / s.debris.mass_kg, rel=1e-15)
     assert b["delta_v_per_engagement_m_s"] == pytest.approx(
         la.repetition_rate_Hz * la.max_engagement_s * b["delta_v_per_pulse_m_s"], rel=1e-15)
     # The default hardware at 1.064 um and 5 ns is the aluminium regime of the literature fit.

@@ -14,6 +14,7 @@ import pytest
 
 from laser_station.physics import ablation, beam
 from laser_station.physics.engagement import EngagementPolicy
+from laser_station.physics.laser import area_matrix_sphere_m2, laser_force_N
 from laser_station.physics.pulsed import AMBIENT_TEMPERATURE_K, PulsedLaser, TargetHeat
 from laser_station.scenario import load_scenario
 from laser_station.sim import assembly, engine
@@ -24,6 +25,7 @@ ROOT = Path(__file__).resolve().parents[2]
 DEFAULT = ROOT / "config" / "default.yaml"
 PULSED = ["laser.model=pulsed"]
 AL = ablation.material("aluminium")
+SPHERE_G = area_matrix_sphere_m2(0.05)  # the default sphere's
 
 
 def laser(**kw) -> PulsedLaser:
@@ -46,12 +48,16 @@ def test_per_step_formulas_equal_the_array_functions(range_km, el_deg, r0):
     phi = beam.fluence_J_m2(la.pulse_energy_J, spot, trans)
     e_int = beam.intercepted_energy_J(la.pulse_energy_J, spot, la.target_area_m2, trans)
     cm = ablation.coupling_coefficient_N_s_J(phi, la.regime)
-    want = (spot, trans, phi, e_int, cm, ablation.impulse_N_s(cm, e_int),
+    want = (spot, trans, phi, e_int, cm,
             ablation.heat_per_pulse_J(e_int, AL.residual_heat_fraction))
     assert f == pytest.approx(want, rel=1e-13, abs=0.0)
-    # The impulse is also the fluence-resolved integral of pulse_impulse_N_s (top hat).
-    assert f.impulse_per_pulse_N_s == pytest.approx(ablation.pulse_impulse_N_s(
-        trans * la.pulse_energy_J, spot, la.target_area_m2, la.regime), rel=1e-12)
+    # The sphere takes 2/3 of the impulse of a disc of its cross-section facing the beam
+    # (pulse_impulse_N_s, top hat, the fluence-resolved integral), along the line of sight.
+    k = np.array([0.6, 0.0, 0.8])
+    j = la.impulse_N_s(f, SPHERE_G, k)
+    disc = ablation.pulse_impulse_N_s(trans * la.pulse_energy_J, spot, la.target_area_m2,
+                                      la.regime)
+    assert j == pytest.approx(2.0 / 3.0 * disc * k, rel=1e-12, abs=1e-12 * disc)
 
 
 def test_no_force_below_threshold_and_fluence_falls_as_one_over_range_squared():
@@ -67,7 +73,8 @@ def test_no_force_below_threshold_and_fluence_falls_as_one_over_range_squared():
     z = 3000e3
     gone = la.at(z, el)
     assert gone.fluence_J_m2 < la.regime.threshold_fluence_J_m2
-    assert gone.coupling_N_s_J == 0.0 and gone.impulse_per_pulse_N_s == 0.0
+    assert gone.coupling_N_s_J == 0.0
+    assert not la.impulse_N_s(gone, SPHERE_G, np.array([0.0, 0.0, 1.0])).any()
     assert gone.heat_per_pulse_J > 0.0
 
 
@@ -81,12 +88,14 @@ def test_force_is_capped_when_the_target_is_larger_than_the_spot():
     # Beyond the spot the target takes the whole transmitted pulse, and no more.
     assert fb.intercepted_energy_J == fh.intercepted_energy_J == pytest.approx(
         fb.transmission * big.pulse_energy_J, rel=1e-15)
-    assert fb.impulse_per_pulse_N_s == fh.impulse_per_pulse_N_s
-    # The mean force f_rep Cm E_int is then the whole beam's: the effective intensity (over
-    # the projected area) falls with the area, so F = Cm I G k with G ~ A stays capped.
-    assert (big.effective_intensity_W_m2(fb) * big.target_area_m2
-            == pytest.approx(huge.effective_intensity_W_m2(fh) * huge.target_area_m2,
-                             rel=1e-14))
+    # The force is then the whole beam's: E_int / A_proj falls as the area grows, G grows as
+    # it, so F = f_rep Cm (E_int / A_proj) G k stays capped: (2/3) f_rep Cm T E along k.
+    k = np.array([0.0, 0.0, 1.0])
+    fg, fhg = (x.force_N(f, area_matrix_sphere_m2(r), k)
+               for x, f, r in ((big, fb, 2.0), (huge, fh, 4.0)))
+    cap = 2.0 / 3.0 * big.repetition_rate_Hz * fb.coupling_N_s_J * fb.intercepted_energy_J
+    assert fg == pytest.approx(cap * k, rel=1e-14, abs=1e-14 * cap)
+    assert fhg == pytest.approx(cap * k, rel=1e-14, abs=1e-14 * cap)
 
 
 def test_a_target_inside_the_spot_sees_the_beam_intensity():
@@ -95,8 +104,10 @@ def test_a_target_inside_the_spot_sees_the_beam_intensity():
     f = la.at(500e3, math.radians(45.0))
     spot_area = 0.25 * math.pi * f.spot_diameter_m ** 2
     assert spot_area > la.target_area_m2
-    assert la.effective_intensity_W_m2(f) == pytest.approx(
-        la.repetition_rate_Hz * f.transmission * la.pulse_energy_J / spot_area, rel=1e-14)
+    k = np.array([0.0, 0.6, 0.8])
+    intensity = la.repetition_rate_Hz * f.transmission * la.pulse_energy_J / spot_area
+    want = laser_force_N(f.coupling_N_s_J, intensity, SPHERE_G, k)
+    assert la.force_N(f, SPHERE_G, k) == pytest.approx(want, rel=1e-14, abs=0.0)
 
 
 @pytest.mark.parametrize("power_W, t0, dt", [(120.0, 300.0, 30.0), (5000.0, 300.0, 3.0),
