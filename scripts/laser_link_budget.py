@@ -7,12 +7,19 @@ The station is the issue's LODR-like ground design (the shape of Phipps et al. 2
 system): 1.064 um, 5 ns, 10 kJ pulses at 10 Hz, a 10 m director, M^2 = 2, a = 1.7. The numbers
 that could not be checked against the paper (pulse energy, transmission, jitter) are marked
 "assumed" in the output. The target is the thesis's: an aluminium sphere of 5 cm radius and
-0.1 kg (Karampudi 2019, Sec. 3.3.3).
+0.1 kg (Karampudi 2019, Sec. 3.3.3). The impulse of ``ablation`` is that of a disc of the
+sphere's cross-section facing the beam (Cm E_int); the sphere itself takes 2/3 of it along
+the beam (the area matrix, ``pulsed.PulsedLaser.impulse_N_s``: what ``laser-station budget``
+and the lockstep apply), printed beside it for the top hat.
 """
 
 import math
 
+import numpy as np
+
 from laser_station.physics import ablation, beam
+from laser_station.physics.laser import area_matrix_sphere_m2
+from laser_station.physics.pulsed import PulsedLaser
 
 # The station (issue 10's LODR-like design; "assumed" where no source value was checked).
 WAVELENGTH_M = 1.064e-6
@@ -73,11 +80,15 @@ def budget(range_m, elevation_rad, title, r0_500nm_m=None, jitter_rad=0.0):
         cm_eff = j / e_int if e_int > 0 else 0.0
         q = ablation.heat_per_pulse_J(e_int, al.residual_heat_fraction)
         p_heat = REP_RATE_HZ * q
-        print(f"  -- {profile} profile, 5 cm radius sphere (A = {area:.4g} m^2), "
-              f"{MASS_KG} kg")
+        print(f"  -- {profile} profile, disc facing the beam, the 5 cm sphere's section "
+              f"(A = {area:.4g} m^2), {MASS_KG} kg")
         line("intercepted energy per pulse", e_int, "J")
         line("effective Cm = J / E_int", cm_eff * 1e6, "N/MW")
         line("impulse per pulse J", j * 1e3, "mN s")
+        if profile == "top_hat":
+            line("on the sphere, along the beam (as budget)",
+                 sphere_impulse_N_s(range_m, elevation_rad, r0_500nm_m, jitter_rad) * 1e3,
+                 "mN s", "(2/3) pi R^2, area matrix")
         line("delta-v per pulse J / m", ablation.delta_v_per_pulse_m_s(j, MASS_KG) * 1e3,
              "mm/s")
         line("mean force at 10 Hz", ablation.mean_force_N(REP_RATE_HZ, j), "N")
@@ -89,6 +100,17 @@ def budget(range_m, elevation_rad, title, r0_500nm_m=None, jitter_rad=0.0):
              ablation.firing_time_limit_s(p_heat, MASS_KG, 4 * area, T_START_K, al, T_ENV_K),
              "s")
     print()
+
+
+def sphere_impulse_N_s(range_m, elevation_rad, r0_500nm_m, jitter_rad):
+    """|J| of one top-hat pulse on the sphere, the lockstep's and the budget's impulse."""
+    al = ablation.MATERIALS["aluminium"]
+    laser = PulsedLaser(PULSE_ENERGY_J, REP_RATE_HZ, WAVELENGTH_M, APERTURE_M, M2, T_ZENITH,
+                        jitter_rad, r0_500nm_m, al.regime("1064nm_5ns"),
+                        math.pi * RADIUS_M ** 2, al.residual_heat_fraction)
+    k = np.array([0.0, 0.0, 1.0])  # the sphere's G is isotropic: any line of sight
+    j = laser.impulse_N_s(laser.at(range_m, elevation_rad), area_matrix_sphere_m2(RADIUS_M), k)
+    return float(np.linalg.norm(j))
 
 
 def main():
