@@ -4,7 +4,7 @@ A laser_station plug-in written from the topic contract alone (docs/plugins.md):
 numpy and the standard message packages, nothing of laser_station.
 
     laser-station run config/default.yaml \
-        --replace tracker="python examples/noisy_tracker/noisy_tracker.py --ros-args \
+        --replace tracker="{python} examples/noisy_tracker/noisy_tracker.py --ros-args \
                            --params-file {params}"
 
 Every ``debris/state`` (stamped t_k) gets exactly one ``tracker/track`` stamped t_k, in "eci":

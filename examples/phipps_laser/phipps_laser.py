@@ -14,7 +14,7 @@ differ only in shape (the core's peaks at 3 phi_th and falls as phi^-1/4). Needs
 ``laser.model: pulsed``:
 
     laser-station run config/default.yaml --set laser.model=pulsed \
-        --replace laser="python examples/phipps_laser/phipps_laser.py --ros-args \
+        --replace laser="{python} examples/phipps_laser/phipps_laser.py --ros-args \
                          --params-file {params}"
 """
 

@@ -6,7 +6,7 @@ propagator sums it because the topic is in its ``force_topics``, which ``--repla
 role name arranges (no code changes):
 
     laser-station run config/default.yaml \
-        --replace srp="python examples/srp_force/srp_force.py --ros-args --params-file {params}"
+        --replace srp="{python} examples/srp_force/srp_force.py --ros-args --params-file {params}"
 
 Force (a cannonball model): ``F = -P_sun Cr A s_hat`` in the Sun's light, zero in the Earth's
 cylindrical shadow, with ``P_sun = 4.56e-6 N/m^2`` at 1 AU (scaled by (1 AU / d)^2), ``A = pi

@@ -356,14 +356,27 @@ def params_for(s: Scenario, out_dir: Path, record: bool, storage: str,
 ROLE_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,62}(/[A-Za-z][A-Za-z0-9_]{0,62})?")
 
 
+#: What a ``--replace``/``check-node`` command may hold in braces.
+_PLACEHOLDER = re.compile(r"\{(params|python)\}")
+#: A command's program that means this interpreter, as ``{python}`` does.
+BARE_PYTHON = ("python", "python3")
+
+
 def command_of(template: str, params_file: Path) -> list[str]:
-    """A ``--replace``/``check-node`` command line: ``{params}`` becomes the parameter file
-    (quoted, so a space or a quote in the path stays one argument), then split as a shell
-    would, without running one."""
+    """A ``--replace``/``check-node`` command line, split as a shell would, without running
+    one: ``{params}`` becomes the parameter file, ``{python}`` this interpreter (quoted, so a
+    space or a quote in a path stays one argument), and so does a bare ``python`` or
+    ``python3`` as the program: the venv's python, not a resolved symlink of it, and not
+    whatever python the PATH holds (the venv need not be on it: only its python has rclpy
+    and the message packages)."""
+    values = {"params": str(params_file), "python": sys.executable}
     try:
-        return shlex.split(template.replace("{params}", shlex.quote(str(params_file))))
+        cmd = shlex.split(_PLACEHOLDER.sub(lambda m: shlex.quote(values[m[1]]), template))
     except ValueError as exc:  # an unclosed quote
         raise RunError(f"command {template[:80]!r}: {exc}") from None
+    if cmd and cmd[0] in BARE_PYTHON:
+        cmd[0] = sys.executable
+    return cmd
 
 
 def expand_roles(s: Scenario, names) -> list[str]:
