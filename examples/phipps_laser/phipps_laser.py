@@ -42,9 +42,11 @@ class PhippsLaserNode(LaserNode):
 
     def __init__(self, **kwargs):  # name, namespace, ... (and bus= in a composed process)
         super().__init__(**kwargs)
-        if not self.pulsed:
-            raise SystemExit("phipps_laser: laser.model = 'intensity'; this plug-in replaces "
-                             "the pulsed laser's coupling law: set laser.model pulsed")
+        if not self.pulsed:  # one line on stderr, exit status 1 (spin_node)
+            model = self.get_parameter("laser.model").value
+            raise SystemExit(f"phipps_laser: laser.model = {model!r}; expected 'pulsed' (this "
+                             "plug-in replaces the pulsed laser's coupling law): add --set "
+                             "laser.model=pulsed")
         core = self.laser.laser
         self.laser.laser = PhippsLogLaser(**{f.name: getattr(core, f.name)
                                              for f in fields(core)})

@@ -368,10 +368,13 @@ def _check_in(work: Path, role: str, command: str | None, s: Scenario, domain_id
                                         f"{exc.strerror or exc}") from None
         try:
             checker = Checker(role, s, domain_id, timeout_s, env)
-            if checker.wait_for_node(proc, start_timeout_s):
+            joined = checker.wait_for_node(proc, start_timeout_s)
+            if joined:
                 checker.run_script(script(s))
             if proc.poll() is not None:
-                checker.violation(f"the node exited with status {proc.poll()} during the check")
+                if joined:  # an exit before that is said by wait_for_node
+                    checker.violation(f"the node exited with status {proc.poll()} during the "
+                                      "check")
             else:
                 os.killpg(proc.pid, signal.SIGINT)
                 try:

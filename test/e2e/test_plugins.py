@@ -103,9 +103,12 @@ def test_phipps_laser_refuses_the_intensity_model(tmp_path):
     res = orchestrator.run(load_scenario(DEFAULT, SHORT), tmp_path / "phipps_i",
                            domain_id=_BASE + 15, replace={"laser": example("phipps_laser")})
     assert res.exit_code != 0
-    assert "laser" in res.error
+    # One line naming the key, the value and what is allowed (not a traceback of int()).
+    refusal = ("phipps_laser: laser.model = 'intensity'; expected 'pulsed' (this plug-in "
+               "replaces the pulsed laser's coupling law): add --set laser.model=pulsed")
+    assert "laser" in res.error and refusal in res.error, res.error
     log = (tmp_path / "phipps_i" / "logs" / "laser.log").read_text()
-    assert "set laser.model pulsed" in log
+    assert log.splitlines() == [refusal]
 
 
 def test_srp_node_is_summed_through_force_topics(tmp_path):

@@ -412,12 +412,23 @@ def _shut_down(node, code: int) -> int:
     return code
 
 
+def exit_code_of(exc: SystemExit) -> int:
+    """A node's ``SystemExit`` as Python's own exit treats it: ``None`` is 0, an integer its
+    status; anything else (a refusal, ``SystemExit("laser.model = ...")``) is printed on
+    stderr, as one line, and is status 1."""
+    if exc.code is None or isinstance(exc.code, int):
+        return int(exc.code or 0)
+    print(" ".join(str(exc.code).split()), file=sys.stderr, flush=True)
+    return EXIT_FAILED
+
+
 def spin_node(node_class, args=None) -> int:
     """Create ``node_class``, spin it with the EventsExecutor until done or shut down.
 
     A node ends itself with ``stop(code)`` or ``fail(message)`` (the loop checks ``done``
     between callbacks; an exception in a callback would be logged as FATAL); SIGINT/SIGTERM shut the context down (ExternalShutdownException is the normal
-    end). Returns the node's exit code.
+    end). A ``SystemExit`` from the node's constructor or a callback ends it as
+    :func:`exit_code_of` says. Returns the node's exit code.
     """
     rclpy.init(args=args if args is not None else sys.argv)
     code = EXIT_OK
@@ -434,7 +445,7 @@ def spin_node(node_class, args=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except SystemExit as exc:
-        code = int(exc.code or 0)
+        code = exit_code_of(exc)
     finally:
         if node is not None:
             code = _shut_down(node, code)
