@@ -596,7 +596,7 @@ def _node(args) -> int:
     import os
 
     from laser_station.ros import orchestrator
-    from laser_station.ros.nodes.base import write_params_file
+    from laser_station.ros.nodes.base import END_WITH_RUN_VAR, write_params_file
     from laser_station.sim import output as results
 
     scenario = load_scenario(args.scenario, args.overrides)
@@ -619,6 +619,7 @@ def _node(args) -> int:
         args.record))
     env = orchestrator.node_env(domain_id, out_dir / "logs" / "ros", localhost=False)
     env["LASER_STATION_PARAMS"] = str(params_file)
+    env[END_WITH_RUN_VAR] = "1"  # exit 0 once the run's propagator has left the graph
     cmd = orchestrator.builtin_command(args.role, params_file)
     print(f"laser-station node {args.role}: ROS_DOMAIN_ID={domain_id}, parameters "
           f"{params_file}", file=sys.stderr, flush=True)

@@ -390,14 +390,61 @@ class ParentWatch:
                 "(the bag is closed on the way out)")
 
 
-def _spin_until_done(node, executor, watch, turn_s: float, stop=None) -> int:
+#: Set by ``laser-station node`` in its node's environment: the node ends with the run it
+#: served (:class:`RunWatch`).
+END_WITH_RUN_VAR = "LASER_STATION_END_WITH_RUN"
+
+
+class RunWatch:
+    """Whether the run this node served is over: the run's propagator (the publisher of
+    ``debris/state``) was on the graph and has left it for ``GRACE_s``. It leaves right after
+    its final summary, and when its run fails or is stopped (its orchestrator stops it, or it
+    ends with its orchestrator). Only when :data:`END_WITH_RUN_VAR` is set: a node started by
+    hand for ``run --external`` ends with its run; the orchestrator stops the nodes it starts
+    itself, and a warm node serves run after run."""
+
+    CHECK_s = 0.25  # between looks at the graph (s, wall)
+    #: The propagator gone this long (s, wall): what came before it left is handled first
+    #: (the recorder writes the summary), and a publisher the graph lists late is not missed.
+    GRACE_s = 0.5
+
+    def __init__(self, node):
+        self.enabled = os.environ.get(END_WITH_RUN_VAR) == "1"
+        self.node = node
+        self.seen = False  # a propagator was on the graph
+        self.left_at = None  # when the last one left (monotonic s)
+        self.next_check = 0.0
+
+    def gone(self) -> bool:
+        if not self.enabled:
+            return False
+        now = time.monotonic()
+        if now < self.next_check:
+            return False
+        self.next_check = now + self.CHECK_s
+        if self.node.count_publishers(contract.STATE.in_network()) > 0:
+            self.seen, self.left_at = True, None
+        elif self.seen and self.left_at is None:
+            self.left_at = now
+        return self.left_at is not None and now - self.left_at >= self.GRACE_s
+
+    def reason(self) -> str:
+        return (f"the run's propagator has left the graph ({contract.STATE.in_network()} has "
+                "no publisher): the run is over, stopping")
+
+
+def _spin_until_done(node, executor, watch, turn_s: float, stop=None, run=None) -> int:
     """Turn ``executor`` until ``node`` is done (or ``stop``, a ``threading.Event``, is set):
-    EXIT_OK, or EXIT_FAILED once the process that started this one is gone."""
+    EXIT_OK, or EXIT_FAILED once the process that started this one is gone; EXIT_OK once
+    ``run`` (a :class:`RunWatch`) sees the run over."""
     while not node.done and not (stop is not None and stop.is_set()):
         executor.spin_once(timeout_sec=turn_s)
         if watch.gone():
             print(f"{node.get_name()}: {watch.reason()}", file=sys.stderr)
             return EXIT_FAILED
+        if run is not None and run.gone():
+            node.get_logger().info(run.reason())
+            return EXIT_OK
     return EXIT_OK
 
 
@@ -441,7 +488,7 @@ def spin_node(node_class, args=None) -> int:
         # spin_once() does both.
         executor = EventsExecutor()
         executor.add_node(node)
-        code = _spin_until_done(node, executor, ParentWatch(), 0.2)
+        code = _spin_until_done(node, executor, ParentWatch(), 0.2, run=RunWatch(node))
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except SystemExit as exc:
