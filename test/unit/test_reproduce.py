@@ -16,6 +16,8 @@ import time
 
 import numpy as np
 import pytest
+import same_numbers  # test/unit/same_numbers.py
+from same_numbers import ACROSS_CPUS_REL
 
 from laser_station import reproduce
 from laser_station.reproduce import cases, compute, derived, formatting
@@ -124,31 +126,21 @@ def test_changing_an_input_changes_table_4_2():
 VOLATILE = ("wall_time_s", "compute_wall_time_s", "workers", "platform", "figures")
 
 
+# Leaves rounded before they are written (reproduce/compute.py: the histories' times to 0.1 s,
+# radii to 1 m, e to 1e-7): across CPUs a value near a rounding boundary may land either side.
+ROUNDED = {"t_s": 0.1, "rp_m": 1.0, "a_m": 1.0, "e": 1e-7, "physical_r_m": 1.0,
+           "physical_rp_m": 1.0, "thesis_r_m": 1.0}
+
+
 def walk(a, b, path="results", rel=1e-9):
-    """Assert that two results trees hold the same numbers: every dict key on both sides,
-    every list the same length, numbers within ``rel`` (NaN and None equal themselves)."""
-    if isinstance(a, dict):
-        assert isinstance(b, dict), f"{path}: dict against {type(b).__name__}"
-        ka = {k for k in a if k not in VOLATILE}
-        kb = {k for k in b if k not in VOLATILE}
-        assert ka == kb, f"{path}: keys only here {sorted(ka - kb)}, only there {sorted(kb - ka)}"
-        for k in sorted(ka):
-            walk(a[k], b[k], f"{path}.{k}", rel)
-    elif isinstance(a, list):
-        assert isinstance(b, list), f"{path}: list against {type(b).__name__}"
-        assert len(a) == len(b), f"{path}: {len(a)} items against {len(b)}"
-        for k, (x, y) in enumerate(zip(a, b)):
-            walk(x, y, f"{path}[{k}]", rel)
-    elif isinstance(a, bool) or a is None or isinstance(a, str):
-        nan = isinstance(b, float) and math.isnan(b)
-        assert a == b or (a is None and nan), f"{path}: {a!r} against {b!r}"
-    else:
-        assert isinstance(b, (int, float)) and not isinstance(b, bool) or b is None, \
-            f"{path}: {a!r} against {b!r}"
-        fa, fb = float(a), (math.nan if b is None else float(b))
-        if math.isnan(fa) and math.isnan(fb):
-            return
-        assert math.isclose(fa, fb, rel_tol=rel, abs_tol=0.0), f"{path}: {a!r} against {b!r}"
+    """same_numbers.walk without the volatile leaves: two runs on this machine."""
+    same_numbers.walk(a, b, path, rel, skip=VOLATILE)
+
+
+def walk_committed(fresh, committed, path="results"):
+    """A fresh run against a committed file, which may come from another CPU: numbers to
+    ACROSS_CPUS_REL, rounded leaves to one rounding step more."""
+    same_numbers.walk(fresh, committed, path, ACROSS_CPUS_REL, skip=VOLATILE, quanta=ROUNDED)
 
 
 def test_walk_finds_a_dropped_row_a_changed_number_and_a_missing_key():
@@ -161,6 +153,13 @@ def test_walk_finds_a_dropped_row_a_changed_number_and_a_missing_key():
         walk(a, {"rows": [{"t": 1.0 + 1e-6, "n": 2}, a["rows"][1]]})
     with pytest.raises(AssertionError, match="only here"):
         walk(a, {"rows": [{"t": 1.0}, a["rows"][1]]})
+    # against a committed file: a 1e-4 change is still found, and a rounded e one rounding
+    # step off passes, two steps off do not
+    with pytest.raises(AssertionError, match=r"rows\[0\]\.t"):
+        walk_committed({"rows": [{"t": 1.0 + 1e-4, "n": 2}, a["rows"][1]]}, a)
+    walk_committed({"series": {"e": [0.029015]}}, {"series": {"e": [0.0290149]}})
+    with pytest.raises(AssertionError, match=r"series\.e\[0\]"):
+        walk_committed({"series": {"e": [0.0290151]}}, {"series": {"e": [0.0290149]}})
 
 
 # --- Every number of a report has a source ---------------------------------------------------
@@ -278,10 +277,11 @@ def test_reduced_full_mode_writes_everything_quickly(reduced_run):
 
 
 def test_the_committed_reduced_results_are_current(reduced_run):
-    """Every number of docs/reproduction/reduced/results.json against a fresh run."""
+    """Every number of docs/reproduction/reduced/results.json against a fresh run (to
+    ACROSS_CPUS_REL: the committed one may come from another CPU)."""
     out, _ = reduced_run
-    walk(json.loads((out / "results.json").read_text()),
-         json.loads((REDUCED / "results.json").read_text()))
+    walk_committed(json.loads((out / "results.json").read_text()),
+                   json.loads((REDUCED / "results.json").read_text()))
 
 
 def _without_series(obj, drop=("series",)):
@@ -332,7 +332,7 @@ def test_the_committed_full_results_are_current_at_the_reduced_points(reduced_ru
     for key in red:
         if key in ("derived", "grid") or key in VOLATILE:
             continue
-        walk(_without_series(red[key]), _without_series(sub[key]), f"results.{key}")
+        walk_committed(_without_series(red[key]), _without_series(sub[key]), f"results.{key}")
 
 
 @pytest.mark.parametrize("where", ["fresh", "committed reduced", "committed full"])
