@@ -85,6 +85,24 @@ def test_a_bag_missing_its_footer_reads_whole_and_says_so(whole, tmp_path):
     assert "not closed" in got["figures_note"]
 
 
+def test_a_cut_bag_reads_with_the_runtime_requirements_alone(whole, tmp_path):
+    """`report` of a bag cut short, in a Python that imports only what requirements.txt
+    installs (test/runtime_only.py; the venv also has the test tools): the recovery read is
+    the documented result and its one warning line, not ``No module named 'mcap'``."""
+    bag = _damaged(whole, tmp_path, cut_bytes=100)
+    res = subprocess.run([sys.executable, str(ROOT / "test" / "runtime_only.py"), "report",
+                          str(bag), "--out", str(tmp_path / "rep")], capture_output=True,
+                         text=True, cwd=ROOT, timeout=120)
+    assert res.returncode == 0 and "Traceback" not in res.stderr, res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(
+        "laser-station: warning: the bag was not closed"), lines
+    got = json.loads((tmp_path / "rep" / "summary.json").read_text())
+    want = json.loads((whole.out_dir / "summary.json").read_text())
+    assert got["sim_steps"] == want["sim_steps"] > 0
+    assert got["deorbit_time_s"] == want["deorbit_time_s"]
+
+
 @pytest.mark.parametrize("fraction", [0.5, 0.05, 0.0])
 def test_a_bag_cut_anywhere_is_a_result_or_one_line(whole, tmp_path, fraction):
     bag = _damaged(whole, tmp_path, keep_fraction=fraction, drop_metadata=True)
@@ -122,7 +140,8 @@ def test_killed_recorder_leaves_a_readable_bag_and_a_summary(tmp_path, cli):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 1 and "recorder" in err, err
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["interrupted"] is True and summary["sim_steps"] > 10
+    assert summary["interrupted"] is False and "recorder" in summary["error"], summary
+    assert summary["sim_steps"] > 10
     assert "not closed" in summary["figures_note"]
     again = report.result_from_bag(out / "bag")
     assert again.sim_steps == summary["sim_steps"]
@@ -508,7 +527,8 @@ def test_a_second_graph_on_the_domain_is_named_and_the_run_stopped(tmp_path, cli
     assert proc.returncode == 1 and line.startswith("laser-station: error: "), err
     assert len(line) <= 300 and "/intruder" in line and f"ROS domain {d}" in line, err
     if (out / "summary.json").exists():  # none if it stopped before the bag's first step
-        assert json.loads((out / "summary.json").read_text())["interrupted"] is True
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["interrupted"] is False and "/intruder" in summary["error"], summary
 
 
 def test_a_cold_numba_cache_only_slows_the_start(tmp_path, cli):
