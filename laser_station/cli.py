@@ -485,7 +485,10 @@ def _run_held(args) -> int:
                                    extra_force_topics=extra, record_mode=args.record,
                                    composed=args.composed, viz=not args.no_viz,
                                    connect_timeout_s=args.connect_timeout,
-                                   progress=lambda t, hp_km, n: bar.update(t, hp_km * 1e3, n))
+                                   progress=lambda t, hp_km, n: bar.update(t, hp_km * 1e3, n),
+                                   announce=None if args.quiet else lambda d: bar.note(
+                                       f"laser-station: run on ROS_DOMAIN_ID={d}, folder "
+                                       f"{out_dir} (README: 'Listen to a running graph')"))
     except orchestrator.DomainTakenError as exc:  # refused before anything started
         if args.out is None:  # the folder made for it holds nothing, nor may its parent
             _remove_empty_tree(Path(out_dir))
@@ -495,8 +498,6 @@ def _run_held(args) -> int:
     except orchestrator.RunError as exc:  # no free id, a lock folder not ours
         _error(exc)
         return EXIT_FAILED
-    if res.error:
-        _error(res.error)
     if res.result is not None and not args.quiet:
         names = ("summary.json", "timeseries.csv", "altitude.png", "elevation.png",
                  "engagements.png", "groundtrack.png", "stations.png", "campaign.png", "beam.png",
@@ -504,6 +505,9 @@ def _run_held(args) -> int:
         _print_result(res.result, [res.out_dir / n for n in names if (res.out_dir / n).exists()])
     elif res.result is not None:
         _warn_figures(res.result)
+    if res.error:  # the last line printed: what went wrong, not a summary that looks fine
+        sys.stdout.flush()
+        _error(res.error)
     return res.exit_code
 
 

@@ -70,6 +70,13 @@ class PerigeeProgress:
         self.bar.set_description_str(self.status(t_s, perigee_altitude_m, engagements),
                                      refresh=True)
 
+    def note(self, text: str) -> None:
+        """A line for a person above the bar (or alone, without one)."""
+        if self.bar is not None:
+            self.bar.write(text, file=self.stream)
+        else:
+            print(text, file=self.stream, flush=True)
+
     def __exit__(self, *exc):
         if self.bar is not None:
             self.bar.close()

@@ -801,7 +801,7 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
         extra_force_topics: list | None = None, connect_timeout_s: float = 60.0,
         silence_timeout_s: float = 5.0, progress=None, composed: bool = False,
         node_classes: dict | None = None, record_mode: str | None = None,
-        viz: bool = True, graph: WarmGraph | None = None) -> RunResult:
+        viz: bool = True, graph: WarmGraph | None = None, announce=None) -> RunResult:
     """Run the node graph on scenario ``s`` and write the results to ``out_dir``.
 
     The built-in nodes are forked from one pre-loaded launcher process
@@ -833,6 +833,9 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
     viz : bool
         The recorder draws the viewer's topics (``viz/markers``, ``viz/subsatellite``: it
         publishes them and keeps them in the bag); nothing without a recorder.
+    announce : callable(domain_id) or None
+        Called with the run's ``ROS_DOMAIN_ID`` once it is claimed, before any node starts
+        (the command line prints it: a person can listen to the graph).
     graph : WarmGraph or None
         Run on these warm node processes (started by the first run that is given it, kept
         for the next; see :class:`WarmGraph`) and on its domain id. Built-in nodes in
@@ -857,6 +860,8 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
         domain_id, domain_lock = graph.claim(domain_id)
     else:
         domain_id, domain_lock = claim_domain_id(domain_id)
+    if announce is not None:
+        announce(domain_id)
     params_file = out_dir / "params.yaml"
     logs = out_dir / "logs"
     try:
@@ -996,8 +1001,10 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
             if result is not None:
                 result.record = record_mode if record else "none"
         if result is not None:
-            if error:
-                result.interrupted = True
+            # The run knows why it ended: a stop signal (interrupted) or an error, never both
+            # (the bag alone would call any campaign cut short interrupted).
+            result.interrupted = interrupted
+            result.error, result.ros_domain_id = error, domain_id
             results.write_all(result, out_dir)
     finally:
         _restore_signals(previous_handlers)

@@ -93,9 +93,10 @@ def plot_jobs(result: SimResult) -> list[tuple[str, float]]:
     """The plots a run gets, as (name of its ``_plot_NAME`` function, its cost in seconds
     measured on a year's campaign) in the order they are written: perigee/apogee altitude with
     engagements marked, elevation over time, the engagements, the ground track, the stations,
-    the beam of a pulsed laser, and for a run over a day the campaign."""
+    the beam of a pulsed laser, and for a run over a day the campaign; none for a run without
+    a step."""
     cols = result.timeseries
-    if not cols:
+    if not cols or result.sim_steps == 0:  # a run that never stepped has nothing to draw
         return []
     jobs = [("altitude", 0.35), ("elevation", 0.55)]
     if result.engagement_intervals_s:

@@ -115,6 +115,10 @@ class SimResult(Figures):
     # exact (summary.json says so beside them).
     figures_note: str | None = None
     approximate: list = field(default_factory=list)
+    # Why the run failed (its one error line; None: it did not). ``interrupted`` is for a
+    # stop signal only: a failed run is not an interrupted one.
+    error: str | None = None
+    ros_domain_id: int | None = None  # run: the ROS_DOMAIN_ID its graph ran on
 
     @classmethod
     def of(cls, figures: Figures, **extra) -> "SimResult":
@@ -138,6 +142,7 @@ class SimResult(Figures):
             "sim_steps": self.sim_steps,
             "wall_time_s": self.wall_time_s,
             "interrupted": self.interrupted,
+            "error": self.error,
             "steps_per_s": (self.sim_steps / self.stepping_wall_s
                             if self.stepping_wall_s > 0 else None),
             "peak_temperature_K": (None if math.isnan(self.peak_temperature_K)
@@ -147,6 +152,8 @@ class SimResult(Figures):
             "scenario": self.scenario,
         }
         extra = {}
+        if self.ros_domain_id is not None:
+            extra["ros_domain_id"] = self.ros_domain_id
         if self.figures_note:
             extra["figures_note"] = self.figures_note
             extra["approximate_figures"] = list(self.approximate)

@@ -78,7 +78,7 @@ def test_node_failing_in_the_composed_process_is_named_and_the_run_fails(tmp_pat
     # The others stopped cleanly: the bag closed and reads back, cut short at step 19.
     partial = report.result_from_bag(res.bag_path)
     assert partial.interrupted and partial.sim_steps == 18, partial.sim_steps
-    assert res.result.interrupted
+    assert not res.result.interrupted and res.result.error == res.error  # failed, not stopped
 
 
 def test_replaced_node_runs_as_its_own_process_beside_the_composed_one(tmp_path):

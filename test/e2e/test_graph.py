@@ -139,8 +139,10 @@ def test_killed_node_is_named_and_the_partial_bag_reads(tmp_path, cli):
     assert proc.returncode != 0
     assert "tracker" in err, err
     partial = report.result_from_bag(out / "bag")
-    assert partial.interrupted and partial.sim_steps > 10
-    assert json.loads((out / "summary.json").read_text())["interrupted"] is True
+    assert partial.interrupted and partial.sim_steps > 10  # the bag alone: cut short
+    summary = json.loads((out / "summary.json").read_text())
+    # The run knows more: it failed (its error line), it was not interrupted by a signal.
+    assert summary["interrupted"] is False and "tracker" in summary["error"], summary
 
 
 def test_sigint_gives_interrupted_summary_and_readable_bag(tmp_path, cli):

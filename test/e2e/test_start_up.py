@@ -1,10 +1,14 @@
-"""A slow start is not a failure (issue 18): a node whose first answer comes 20 s late, in a
-process of its own (the propagator waits and stays alive) or in the composed process (the
-propagator's heartbeat stops with it), ends the run with exit 0 and the engine's figures; the
-step watchdog (``answer_timeout_s`` + 5 s) applies from the first answered step on."""
+"""A newcomer's first run (issue 18). A slow start is not a failure: a node whose first answer
+comes 20 s late, in a process of its own (the propagator waits and stays alive) or in the
+composed process (the propagator's heartbeat stops with it), ends the run with exit 0 and the
+engine's figures; the step watchdog (``answer_timeout_s`` + 5 s) applies from the first
+answered step on. A failure reads as one: its error line is the last line printed, the
+summary says ``error``, not ``interrupted``, and a run without a step draws no plots."""
 
+import json
 import math
 from pathlib import Path
+import subprocess
 import sys
 
 import pytest
@@ -52,3 +56,29 @@ def test_a_first_answer_20_s_late_is_start_up_not_silence(tmp_path, expected, co
     assert res.exit_code == 0, res.error
     _same_figures(res.result, expected)
     assert res.result.wall_time_s > slow_start_node.SLEEP_S
+
+
+def test_a_failed_run_reads_as_one(tmp_path):
+    # A tracker with an infinite line of sight: the laser node refuses its first track, so
+    # the run stops at its first step, with no step taken.
+    out = tmp_path / "run"
+    tracker = f"{sys.executable} {HERE / 'bad_tracker_node.py'} inf"
+    done = subprocess.run(
+        [sys.executable, "-m", "laser_station.cli", "run", str(ROOT / "config" / "default.yaml"),
+         "--set", "stop.max_duration_s=4000", "--out", str(out), "--replace",
+         f"tracker={tracker}"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+        text=True, timeout=240)
+    lines = [ln for ln in done.stdout.splitlines() if ln.strip()]
+    assert done.returncode == 1, done.stdout[-3000:]
+    # The error is the last line printed, after the summary, and names the culprit.
+    assert lines[-1].startswith("laser-station: error: ") and "bad_tracker" in lines[-1], lines
+    assert any(ln.startswith("wrote: ") for ln in lines[:-1])
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["error"] == lines[-1].removeprefix("laser-station: error: ")
+    assert summary["interrupted"] is False  # for a stop signal only
+    assert summary["sim_steps"] == 0
+    assert not list(out.glob("*.png"))  # nothing to draw: no plot titled "not de-orbited"
+    # The domain id is said at the start and kept, so a person can listen to the graph.
+    said = [ln for ln in lines if "ROS_DOMAIN_ID=" in ln]
+    assert said and said[0] == lines[0], lines[:3]
+    assert f"ROS_DOMAIN_ID={summary['ros_domain_id']}," in said[0]

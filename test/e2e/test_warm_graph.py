@@ -29,7 +29,8 @@ CASES = [
     (DEFAULT, SHORT + ["gravity.j2=false", "laser.coupling_N_per_W=5e-5"]),
     (ROOT / "config" / "literature" / "phipps2012_lodr.yaml", SHORT),
 ]
-WALL = ("wall_time_s", "steps_per_s", "stepping_wall_s")
+#: What differs from run to run of the same scenario: wall clock, the domain id claimed.
+WALL = ("wall_time_s", "steps_per_s", "stepping_wall_s", "ros_domain_id")
 
 
 def outcome(rr) -> tuple[str, str]:
