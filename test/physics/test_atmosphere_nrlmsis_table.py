@@ -155,12 +155,16 @@ def _deorbit_bound(s):
     stepped, q_min, q_max = _per_orbit_density_ratio(s)
     ref = engine.simulate_reference(s)
     assert stepped.deorbited and ref.deorbited
-    # The same engagements up to the earlier de-orbit (a pass that begins between the two
-    # de-orbit times is fired in one run only).
-    first = min(stepped.deorbit_time_s, ref.deorbit_time_s)
-    assert ([a for a, _ in ref.engagement_intervals_s if a < first]
-            == pytest.approx([a for a, _ in stepped.engagement_intervals_s if a < first],
-                             abs=60.0))
+    # The same engagements, their starts to 60 s, up to 60 s before the earlier de-orbit: a
+    # run's engagement that starts before that has its counterpart, within 60 s, before either
+    # de-orbit; one that starts later may be fired in one run only. (With the laser and J2
+    # off the last pass rises through epsilon 0.03 s before the stepping run's de-orbit and
+    # 0.7 s before the reference's: on another CPU the stepping run de-orbited first.)
+    tol_s = 60.0
+    last = min(stepped.deorbit_time_s, ref.deorbit_time_s) - tol_s
+    assert ([a for a, _ in ref.engagement_intervals_s if a < last]
+            == pytest.approx([a for a, _ in stepped.engagement_intervals_s if a < last],
+                             abs=tol_s))
     return stepped, ref, (1.0 - MODES_REL) / q_max, (1.0 + MODES_REL) / q_min
 
 
