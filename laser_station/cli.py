@@ -146,10 +146,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="numerical: our model (gravity, J2, drag; default); sgp4: the TLE or "
                    "OMM target's own theory (orbit.tle_line1/2 or orbit.omm_file)")
 
-    p = sub.add_parser("report", help="summary, time series and plots from a recorded bag")
+    p = sub.add_parser("report", help="summary, time series and plots from a recorded bag",
+                       description="Read a run's bag (MCAP or sqlite3, also one cut short by "
+                       "a crash: read up to its cut, and said so) and write summary.json, "
+                       "timeseries.csv and the plots, as the run did; print the summary.")
     p.add_argument("bag", type=Path, help="the bag folder (OUT/bag of a run)")
     p.add_argument("--out", type=Path, default=None, help="output folder (default: the "
                    "bag's parent)")
+    p.add_argument("--quiet", action="store_true",
+                   help="no summary print (warnings and errors still on stderr)")
 
     p = sub.add_parser("budget", help="the pulsed laser's link budget (spot, fluence, Cm, "
                        "impulse, heat) at one geometry or along the first pass",
@@ -190,9 +195,11 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--workers", type=int, default=None,
                        help="local processes (default: every core; 1 with --graph)")
         p.add_argument("--engine", choices=("local", "dask"), default="local",
-                       help="local processes, or the Dask cluster at --address")
+                       help="local processes, or Dask: the cluster at --address, or without "
+                       "one a local Dask cluster of --workers processes started for the study")
         p.add_argument("--address", default=None,
-                       help="--engine dask: the scheduler (e.g. tcp://10.0.0.5:8786)")
+                       help="--engine dask: the scheduler (e.g. tcp://10.0.0.5:8786; default: "
+                       "a local cluster)")
         p.add_argument("--graph", action="store_true",
                        help="each run through the node graph (its own domain id) instead of "
                        "the in-process engine")
@@ -336,6 +343,7 @@ def _study(args) -> int:
     from laser_station import studies as sweep
     from laser_station.sim import output as results
 
+    made = []  # the folders this study made (removed again if it is refused and they are empty)
     try:
         if args.command == "sweep":
             axes = [sweep.parse_grid(g) for g in args.grid]
@@ -353,8 +361,14 @@ def _study(args) -> int:
         base = sweep.base_of(args.scenario, args.overrides)
         flag = "--grid" if args.command == "sweep" else "--vary"
         sweep.check_runs(base, runs, flag)
-        out_dir = Path(args.out or results.new_run_dir("runs", args.command))
-        out_dir.mkdir(parents=True, exist_ok=True)
+        if args.out is None:
+            made = [] if Path("runs").exists() else [Path("runs")]
+            out_dir = results.new_run_dir("runs", args.command)
+            made.append(out_dir)
+        else:
+            out_dir = Path(args.out)
+            made = [d for d in (*reversed(out_dir.parents), out_dir) if not d.exists()]
+            out_dir.mkdir(parents=True, exist_ok=True)
         jobs = sweep.jobs_of(base, runs, args.graph, out_dir, replace)
         workers = args.workers or (1 if args.graph else os.cpu_count() or 1)
         bar = None
@@ -370,7 +384,11 @@ def _study(args) -> int:
             if bar:
                 bar.close()
         wall_s = time.perf_counter() - t0
-    except sweep.StudyError as exc:
+    except BaseException as exc:
+        for d in reversed(made):  # a refused study leaves no empty folder behind
+            _remove_empty_tree(d)
+        if not isinstance(exc, sweep.StudyError):
+            raise
         _error(exc)
         return exc.exit_code
     csv_path = sweep.write_results(out_dir / "results.csv", keys, runs, outcomes)
@@ -520,7 +538,10 @@ def _report(args) -> int:
         _error(exc)
         return EXIT_FAILED
     paths = results.write_all(result, args.out or args.bag.parent)
-    _print_result(result, paths.values())
+    if args.quiet:
+        _warn_figures(result)
+    else:
+        _print_result(result, paths.values())
     return EXIT_OK
 
 

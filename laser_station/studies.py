@@ -8,8 +8,9 @@ order, so the table does not depend on how the runs are spread). Each run is the
 engine (``engine.simulate`` without a time series) or, with ``graph``, the node graph
 (``orchestrator.run`` on a domain id of its own). :func:`run_study` runs them in this process
 (one worker), in a pool of forked processes (several), or on a Dask cluster
-(``engine="dask"``: ``distributed.Client(address)``; the workers need the laser_station
-package installed, nothing else of ours). The results table (:func:`write_results`,
+(``engine="dask"``: ``distributed.Client(address)``, or without an address a
+``LocalCluster`` started for the study; the workers need the laser_station package
+installed, nothing else of ours). The results table (:func:`write_results`,
 ``results.csv``) has one row per run: the varied keys as given, then every scalar figure of
 the run's summary.json by its name (the wall-clock entries ``wall_time_s`` and
 ``steps_per_s`` left out: the same seed gives the same table), per-station figures of a
@@ -31,8 +32,9 @@ import numpy as np
 
 from laser_station.scenario import ScenarioError, cut_text, load_scenario, parse_override
 
-#: Summary entries left out of the table: they measure the machine, not the run.
-WALL_CLOCK = ("wall_time_s", "steps_per_s", "stepping_wall_s")
+#: Summary entries left out of the table: they measure the machine, not the run; the domain
+#: id a graph run happened to claim; its error (the table's own ``error`` column has it).
+WALL_CLOCK = ("wall_time_s", "steps_per_s", "stepping_wall_s", "ros_domain_id", "error")
 #: Distributions of ``--vary``: name -> (parameter names, what they mean).
 DISTRIBUTIONS = {
     "normal": ("MEAN:SD", "normal with that mean and standard deviation"),
@@ -276,7 +278,9 @@ def run_study(jobs: list[dict], workers: int = 1, engine: str = "local",
     """Run ``jobs`` (:func:`run_one`'s) and return their outcomes in job order.
 
     ``progress(done, total)`` after each run. ``engine``: ``local`` (``workers`` processes;
-    1: this process) or ``dask`` (the scheduler at ``address``).
+    1: this process) or ``dask`` (the scheduler at ``address``; none: a
+    ``distributed.LocalCluster`` of ``workers`` processes started for the study and stopped
+    after it).
 
     Raises
     ------
@@ -287,7 +291,7 @@ def run_study(jobs: list[dict], workers: int = 1, engine: str = "local",
     out = [None] * total
     done = 0
     if engine == "dask":
-        client = connect_dask(address)
+        client = connect_dask(address, workers)
         try:
             from distributed import as_completed
             futures = client.map(run_one, jobs, pure=False)
@@ -298,7 +302,10 @@ def run_study(jobs: list[dict], workers: int = 1, engine: str = "local",
                 if progress:
                     progress(done, total)
         finally:
+            cluster = client.cluster if not address else None
             client.close()
+            if cluster is not None:
+                cluster.close()
         return out
     if workers <= 1 or total <= 1:
         try:
@@ -333,16 +340,20 @@ def _run_chunk(jobs: list[dict]) -> list[dict]:
     return [run_one(job) for job in jobs]
 
 
-def connect_dask(address: str | None):
-    """A ``distributed.Client`` on the scheduler at ``address`` (StudyError if none answers)."""
-    if not address:
-        raise StudyError("--engine dask needs --address (the scheduler, e.g. "
-                         "tcp://10.0.0.5:8786)")
+def connect_dask(address: str | None, workers: int | None = None):
+    """A ``distributed.Client`` on the scheduler at ``address`` (StudyError if none answers);
+    without an address, on a ``distributed.LocalCluster`` of ``workers`` worker processes
+    (default: every core) of one thread each, on this host only, without a dashboard (what a
+    Dask user expects of a client made without an address; ``client.cluster`` is it)."""
     try:
-        from distributed import Client
+        from distributed import Client, LocalCluster
     except ImportError:
         raise StudyError("--engine dask needs the 'distributed' package "
                          "(pip install -r requirements.txt)") from None
+    if not address:
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                               processes=True, dashboard_address=None, host="127.0.0.1")
+        return Client(cluster)
     try:
         return Client(address, timeout="10s")
     except (OSError, TimeoutError, ValueError) as exc:

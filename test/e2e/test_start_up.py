@@ -82,3 +82,26 @@ def test_a_failed_run_reads_as_one(tmp_path):
     said = [ln for ln in lines if "ROS_DOMAIN_ID=" in ln]
     assert said and said[0] == lines[0], lines[:3]
     assert f"ROS_DOMAIN_ID={summary['ros_domain_id']}," in said[0]
+
+
+def test_report_quiet_writes_the_outputs_and_prints_nothing(tmp_path):
+    s = load_scenario(ROOT / "config" / "default.yaml", ["stop.max_duration_s=1200"])
+    res = orchestrator.run(s, tmp_path / "run")
+    assert res.exit_code == 0, res.error
+    ran = json.loads((res.out_dir / "summary.json").read_text())
+
+    def report(*flags):
+        return subprocess.run([sys.executable, "-m", "laser_station.cli", "report",
+                               str(res.bag_path), "--out", str(tmp_path / "rep"), *flags],
+                              capture_output=True, text=True, cwd=ROOT, timeout=240)
+
+    quiet, loud = report("--quiet"), report()
+    assert quiet.returncode == 0 and loud.returncode == 0, quiet.stderr + loud.stderr
+    assert quiet.stdout == "" and quiet.stderr == ""
+    assert json.loads(loud.stdout[:loud.stdout.rindex("}") + 1])["sim_steps"] == ran["sim_steps"]
+    again = json.loads((tmp_path / "rep" / "summary.json").read_text())
+    assert again["sim_steps"] == ran["sim_steps"] and again["engagements"] == ran["engagements"]
+    assert (tmp_path / "rep" / "altitude.png").exists()
+    help_text = subprocess.run([sys.executable, "-m", "laser_station.cli", "report", "--help"],
+                               capture_output=True, text=True, cwd=ROOT, timeout=60).stdout
+    assert "--quiet" in help_text and "summary.json" in help_text  # a description, not bare

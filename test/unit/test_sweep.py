@@ -165,6 +165,29 @@ def test_unreachable_dask_scheduler_is_one_line_exit_1(tmp_path):
     assert res.returncode == 1, res.stderr
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and "no Dask scheduler answered" in lines[0], res.stderr
+    assert not (tmp_path / "d").exists()  # a refused study leaves no empty --out folder
+
+
+def test_bad_study_arguments_leave_no_folder(tmp_path):
+    out = tmp_path / "new" / "study"
+    res = cli("montecarlo", str(DEFAULT), "--vary", "laser.coupling_N_per_W=normal:1e-5:1e-6",
+              "--samples", "2", "--replace", "tracker=python x.py", "--out", str(out),
+              "--quiet")
+    assert res.returncode == 2 and "--replace needs --graph" in res.stderr, res.stderr
+    assert not (tmp_path / "new").exists()
+
+
+def test_dask_without_an_address_starts_a_local_cluster(tmp_path):
+    """``--engine dask`` alone: a LocalCluster of --workers processes for the study (what
+    ``distributed.Client()`` does), the same table as the local engine's."""
+    grid = ["--grid", "laser.coupling_N_per_W=1e-5,3e-5", "--set", "stop.max_duration_s=20000"]
+    local = cli("sweep", str(DEFAULT), *grid, "--workers", "1", "--out", str(tmp_path / "l"),
+                "--quiet")
+    dask = cli("sweep", str(DEFAULT), *grid, "--engine", "dask", "--workers", "2", "--out",
+               str(tmp_path / "d"))
+    assert local.returncode == 0 and dask.returncode == 0, dask.stderr
+    assert "(dask)" in dask.stdout
+    assert read_csv(tmp_path / "l" / "results.csv") == read_csv(tmp_path / "d" / "results.csv")
 
 
 def test_failed_runs_are_rows_with_their_error_and_exit_1(tmp_path, monkeypatch):
