@@ -96,7 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Start one built-in node with the scenario's parameters, "
                        "for a run whose nodes live on several hosts: give every host the same "
                        "scenario, --set options and --domain-id; `laser-station run --external "
-                       "ROLE` waits for it (docs/distributed.md).")
+                       "ROLE` waits for it (docs/distributed.md). The node serves that one run: "
+                       "it exits (status 0) once the run's propagator has left the graph.")
     p.add_argument("role", help="propagator, tracker, laser, drag or recorder; in a station "
                    "network NAME/tracker or NAME/laser")
     _add_scenario_args(p)
