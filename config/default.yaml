@@ -1,4 +1,4 @@
-# The thesis's baseline (Karampudi 2019, Sec. 3-4; ../shared/model/thesis_model.md):
+# The thesis's baseline (Karampudi 2019, Sec. 3-4; docs/thesis_model.md):
 # a 0.1 kg sphere of radius 5 cm on a circular orbit of radius 6600 km (1 LU), Cm = 2 dyne/W,
 # 50 W/cm^2 at the target, epsilon = 30 deg, 30 s engagements, a station at 60 N 30 E
 # (theta = phi = 30 deg), de-orbited when the perigee reaches 120 km (6498 km radius).

@@ -162,7 +162,7 @@ class Laser:
     # station (Phipps et al. 2012): 10 kJ, 5 ns pulses at 1.064 um from a 10 m aperture.
     model: str = _p("intensity", "", "intensity: a given intensity at the target times Cm (the "
                     "thesis); pulsed: from the hardware below, Cm from the fluence "
-                    "(laser-station budget; the engine does not use it yet)",
+                    "(laser-station budget, simulate and run: docs/laser_model.md)",
                     choices=("intensity", "pulsed"))
     pulse_energy_J: float = _p(1.0e4, "J", "pulsed: energy of one pulse at the laser", lo=0.0,
                                lo_open=True, hi=1.0e7)

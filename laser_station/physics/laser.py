@@ -300,7 +300,7 @@ def thesis_sphere_coefficient_m2_kg(radius_m, mass_kg):
     Notes
     -----
     Karampudi (2019), Eq. 3.7/3.16/3.39 as reconstructed on the model page
-    (shared/model/thesis_model.md). Not physical: use the area matrix for the physics.
+    (docs/thesis_model.md). Not physical: use the area matrix for the physics.
     """
     r = np.asarray(radius_m, dtype=np.float64)
     return (np.cbrt(9.0 / 96.0) * np.pi * r * r / np.asarray(mass_kg, dtype=np.float64))[()]

@@ -6,9 +6,9 @@ thesis disagrees with itself) and ``"approximate"`` (True when the values are re
 or from the text describing a curve, not printed as numbers). Units are in the key names, in the
 thesis's own units where it uses them (TU = 849.27 s, LU = 6600 km, Cm in dyne/W, tau in ns).
 
-Taken from the reconstructed model page (shared/model/thesis_model.md) and checked against the
-extracted thesis text (shared/seed/karampudi-2019-laser-ablation-debris-removal.txt); where the
-two sources or the thesis's own statements disagree, the comment and the note say so.
+Taken from the reconstructed model page (docs/thesis_model.md) and checked against the thesis's
+text (Karampudi 2019, the MSc thesis cited there); where the two sources or the thesis's own
+statements disagree, the comment and the note say so.
 
 These values are only ever shown *beside* computed values (the thesis's algorithm in
 :mod:`laser_station.thesis.algorithm` and the physical simulation); nothing is fitted to them.

@@ -7,7 +7,9 @@ summary says ``error``, not ``interrupted``, and a run without a step draws no p
 
 import json
 import math
+import os
 from pathlib import Path
+import signal
 import subprocess
 import sys
 
@@ -105,3 +107,47 @@ def test_report_quiet_writes_the_outputs_and_prints_nothing(tmp_path):
     help_text = subprocess.run([sys.executable, "-m", "laser_station.cli", "report", "--help"],
                                capture_output=True, text=True, cwd=ROOT, timeout=60).stdout
     assert "--quiet" in help_text and "summary.json" in help_text  # a description, not bare
+
+
+def test_the_readme_listener_hears_a_running_graph(tmp_path):
+    """README, "Listen to a running graph": the id `run` prints, and the listener of
+    examples/listen/ (started as the README says, without the venv on PATH) hears the states."""
+    long = ["laser.coupling_N_per_W=0", "stop.max_duration_s=400000", "integrator.max_step_s=1"]
+    run = subprocess.Popen(
+        [sys.executable, "-m", "laser_station.cli", "run", str(ROOT / "config" / "default.yaml"),
+         *sum((["--set", x] for x in long), []), "--out", str(tmp_path / "run"), "--no-record"],
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        first = run.stderr.readline()
+        assert "ROS_DOMAIN_ID=" in first, first
+        domain = first.split("ROS_DOMAIN_ID=")[1].split(",")[0]
+        readme = (ROOT / "README.md").read_text()
+        section = readme[readme.index("### Listen to a running graph"):]
+        assert ".venv/bin/python examples/listen/listen.py DOMAIN_ID" in section
+        snippet = section[section.index("```python\n") + 10:]
+        snippet = snippet[:snippet.index("```")]
+        env = {k: v for k, v in os.environ.items() if k != "VIRTUAL_ENV"}
+        env["PATH"] = "/usr/bin:/bin"
+
+        def hear(*cmd, lines=3):
+            listener = subprocess.Popen([str(ROOT / ".venv" / "bin" / "python"), *cmd, domain],
+                                        cwd=ROOT, env=env, stdout=subprocess.PIPE,
+                                        stderr=subprocess.PIPE, text=True)
+            try:
+                return [listener.stdout.readline() for _ in range(lines)]
+            finally:
+                listener.send_signal(signal.SIGINT)
+                listener.communicate(timeout=60)
+
+        heard = hear("examples/listen/listen.py")
+        times = [int(h.split()[2]) for h in heard]
+        assert all("|r| =" in h for h in heard) and times == sorted(times), heard
+        radius_km = float(heard[0].split("|r| =")[1].split()[0])
+        assert 6590.0 < radius_km < 6610.0  # the baseline's 6600 km orbit, laser off
+        (tmp_path / "snippet.py").write_text(snippet)
+        heard = hear(str(tmp_path / "snippet.py"))
+        assert all("geometry_msgs.msg.Point(x=" in h for h in heard), heard
+    finally:
+        run.send_signal(signal.SIGINT)
+        run.communicate(timeout=120)
+    assert run.returncode == orchestrator.EXIT_INTERRUPTED

@@ -252,7 +252,7 @@ def test_equivalent_cube_side_for_a_5_cm_sphere():
 
 
 def test_thesis_sphere_coefficient_is_0_681_of_the_correct_one():
-    # Model page (shared/model/thesis_model.md): the printed Eq. 3.7/3.16/3.39 coefficient
+    # Model page (docs/thesis_model.md): the printed Eq. 3.7/3.16/3.39 coefficient
     # cbrt(9/96) pi R^2 / m is 0.681 times the correct (2/3) pi R^2 / m;
     # cbrt(0.09375) / (2/3) = 0.45428 / 0.66667 = 0.68142.
     r, m = 0.05, 0.1

@@ -1,6 +1,7 @@
 """The scenario schema: defaults, overrides, and one-line refusals that name key, value, range."""
 
 from pathlib import Path
+import re
 import subprocess
 import sys
 
@@ -194,3 +195,15 @@ def test_bad_network_through_the_command_line_exits_2(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "laser_station.cli", "simulate", str(both),
                            "--quiet"], capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 2 and "beside a stations: list" in proc.stderr
+
+
+def test_no_key_of_the_schema_says_the_engine_ignores_it():
+    """Every key is used by the engine or says what uses it; a stale 'not used yet' (the
+    pulsed keys said so after the engine had stepped them for weeks) misleads a user."""
+    stale = re.compile(r"not (be )?used|does not use|doesn't use|not yet|ignored|pending",
+                       re.IGNORECASE)
+    rows = [(key, doc) for key, *_, doc in schema_rows() if stale.search(doc)]
+    assert not rows, rows
+    pulsed = [key for key, *_, doc in schema_rows()
+              if key.startswith("laser.") and "pulsed" in doc]
+    assert len(pulsed) >= 8  # the check reads the pulsed laser's keys
