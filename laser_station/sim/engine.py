@@ -105,15 +105,21 @@ def warm_up() -> float:
     too, without a time series (about 0.2 s once compiled). A kernel compiled during a node's
     first step instead stalled the lockstep by 7-15 s on a fresh clone (issue 18);
     ``test/physics/test_warm_up.py`` checks that runs of the other models compile nothing
-    more.
+    more. Once a process: compiled kernels stay loaded, so later calls return at once.
     """
+    global _warm
     from laser_station.physics import fast
     from laser_station.scenario import load_scenario
 
     t0 = time.perf_counter()
-    fast.warm_up()
-    simulate(load_scenario(None), record=False)
+    if not _warm:
+        fast.warm_up()
+        simulate(load_scenario(None), record=False)
+        _warm = True
     return time.perf_counter() - t0
+
+
+_warm = False  # warm_up() has run in this process
 
 
 def laser_key(s: Scenario, station: str) -> str:

@@ -207,8 +207,11 @@ def test_laser_node_refuses_a_bad_track_naming_the_tracker(ros, los, frame, dt_n
 
 
 def _propagator(ros, **params):
+    # The first step's own timeout (start-up, 60 s by default) as short as the others': these
+    # tests time out at the first step.
     base = {"force_topics": [contract.LASER_FORCE.name, contract.DRAG_FORCE.name],
-            "start_delay_s": 0.0, "resend_s": 0.3, "answer_timeout_s": 1.5}
+            "start_delay_s": 0.0, "resend_s": 0.3, "answer_timeout_s": 1.5,
+            "first_step_timeout_s": 1.5}
     base.update(params)
     node = ros.start(PropagatorNode, **base)
     laser, drag = ros.pub(contract.LASER_FORCE), ros.pub(contract.DRAG_FORCE)
@@ -275,6 +278,21 @@ def test_propagator_node_names_the_tracker_a_silent_laser_waits_for(ros, track_d
         node.error
 
 
+def test_propagator_node_gives_the_first_step_its_start_up_timeout(ros):
+    """A first answer 2.5 s late (a node that loads at its first message) is start-up, not
+    silence: the first step waits ``first_step_timeout_s``, the next ones
+    ``answer_timeout_s`` (1.5 s), named as such."""
+    node, laser, drag, states, _ = _propagator(ros, first_step_timeout_s=6.0)
+    assert ros.spin_until(lambda: states)
+    assert not ros.spin_until(lambda: node.done, timeout_s=2.5)  # > 1.5 s: still waiting
+    laser.publish(convert.force_msg(0, np.zeros(3)))
+    drag.publish(convert.force_msg(0, np.zeros(3)))
+    assert ros.spin_until(lambda: any(convert.state_from_msg(m)[0] > 0 for m in states))
+    assert ros.spin_until(lambda: node.done, timeout_s=4.0)  # step 2 is never answered
+    assert node.exit_code == EXIT_FAILED
+    assert "within 1.5 s" in node.error and "t = 0.000 s" not in node.error, node.error
+
+
 @pytest.mark.parametrize("bad, cause", [
     ((np.array([np.nan, 0.0, 0.0]), "eci"), "non-finite force"),
     ((np.zeros(3), "ecef"), "frame_id 'ecef'"),
@@ -293,6 +311,7 @@ def test_propagator_node_refuses_a_bad_force(ros, bad, cause):
 
 
 def test_propagator_node_blames_itself_for_a_failed_integration(ros, monkeypatch):
+    node, laser, drag, states, _ = _propagator(ros)  # built (and warmed up) unpatched
     from laser_station.sim.roles import Propagator
     monkeypatch.setattr(Propagator, "step", lambda self, y, dt, f: np.full(6, np.nan))
     monkeypatch.setattr(Propagator, "step_held", lambda self, t, y, dt, h: np.full(6, np.nan))
@@ -300,7 +319,6 @@ def test_propagator_node_blames_itself_for_a_failed_integration(ros, monkeypatch
     real = stepping.end_of_coast
     monkeypatch.setattr(stepping, "end_of_coast",
                         lambda *a: (np.full(6, np.nan), *real(*a)[1:2], 0))
-    node, laser, drag, states, _ = _propagator(ros)
     diag = ros.listen(contract.DIAGNOSTICS)
     assert ros.spin_until(lambda: states)
     laser.publish(convert.force_msg(0, np.zeros(3)))

@@ -37,7 +37,8 @@ def _run(path, sets, compiled, monkeypatch):
     return engine.simulate(load_scenario(path, sets), record=True)
 
 
-@pytest.mark.parametrize("case", list(CASES))
+@pytest.mark.parametrize("case", [  # the 130-day campaign: about 8 s
+    pytest.param(c, marks=pytest.mark.slow) if c.startswith("130 days") else c for c in CASES])
 def test_compiled_coast_steps_equal_the_python_ones(case, monkeypatch):
     path, sets = CASES[case]
     fast = _run(path, sets, True, monkeypatch)

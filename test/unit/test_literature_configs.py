@@ -152,6 +152,7 @@ def test_a_first_pass_is_found_and_ablates(path):
     assert best["impulse_per_pulse_N_s"] > 0.0
 
 
+@pytest.mark.slow  # every literature campaign: about 4 s
 def test_the_deorbit_table_is_what_the_engine_gives():
     """docs/literature.md's de-orbit table, rerun row by row (scripts/literature_runs.py)."""
     spec = importlib.util.spec_from_file_location(

@@ -71,6 +71,20 @@ def test_barrier_resends_the_first_step_sooner():
     assert b.poll(11.5) == "wait" and b.poll(12.1) == "resend"
 
 
+def test_barrier_gives_the_first_step_its_start_up_timeout():
+    """Start-up (a node loading or compiling at its first message) counts against
+    ``first_timeout_s``; every later step times out after ``timeout_s``."""
+    b = StepBarrier(["laser/force"], [], resend_s=1.0, timeout_s=5.0, first_timeout_s=60.0)
+    b.open(0, now_s=0.0)
+    assert b.step_timeout_s == 60.0
+    assert b.poll(20.0) != "timeout" and b.poll(60.5) == "timeout"
+    b.offer_force("laser/force", 0, np.zeros(3))
+    b.open(NS_PER_S, now_s=21.0)
+    assert b.step_timeout_s == 5.0
+    assert b.poll(25.9) != "timeout" and b.poll(26.1) == "timeout"
+    assert StepBarrier(["f"], [], resend_s=1.0, timeout_s=5.0).first_timeout_s == 5.0
+
+
 # --- StampPairing ------------------------------------------------------------------------------
 
 def test_pairing_pairs_by_stamp_in_either_order_and_drops_older_halves():

@@ -21,6 +21,7 @@ def long_run():
     return engine.simulate(load_scenario(DEFAULT, LONG))
 
 
+@pytest.mark.slow  # a long run's plots: about 6 s
 def test_parallel_plots_are_the_same_files(long_run, tmp_path):
     one = output.write_all(long_run, tmp_path / "one", parallel=False)
     two = output.write_all(long_run, tmp_path / "two", parallel=True)

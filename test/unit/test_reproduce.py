@@ -262,6 +262,7 @@ def reduced_run(tmp_path_factory):
     return out, time.perf_counter() - t0
 
 
+@pytest.mark.slow  # the reduced reproduction: about 11 s
 def test_reduced_full_mode_writes_everything_quickly(reduced_run):
     out, wall = reduced_run
     assert wall < 60.0
@@ -276,6 +277,7 @@ def test_reduced_full_mode_writes_everything_quickly(reduced_run):
         assert heading in text
 
 
+@pytest.mark.slow  # the reduced reproduction: about 11 s
 def test_the_committed_reduced_results_are_current(reduced_run):
     """Every number of docs/reproduction/reduced/results.json against a fresh run (to
     ACROSS_CPUS_REL: the committed one may come from another CPU)."""
@@ -320,6 +322,7 @@ def _subset(full: dict, red: dict) -> dict:
     return sub
 
 
+@pytest.mark.slow  # the reduced reproduction: about 11 s
 def test_the_committed_full_results_are_current_at_the_reduced_points(reduced_run):
     """docs/reproduction/results.json (full grid) against the fresh run wherever both ran the
     same case: every section that does not depend on the grid, and the grid's points of those
@@ -335,6 +338,7 @@ def test_the_committed_full_results_are_current_at_the_reduced_points(reduced_ru
         walk_committed(_without_series(red[key]), _without_series(sub[key]), f"results.{key}")
 
 
+@pytest.mark.slow  # the reduced reproduction: about 11 s
 @pytest.mark.parametrize("where", ["fresh", "committed reduced", "committed full"])
 def test_every_number_in_the_report_comes_from_results_or_published(where, reduced_run):
     folder = {"fresh": reduced_run[0], "committed reduced": REDUCED,
@@ -345,6 +349,7 @@ def test_every_number_in_the_report_comes_from_results_or_published(where, reduc
     _check_inputs(res)
 
 
+@pytest.mark.slow  # the reduced reproduction: about 11 s
 def test_the_readings_fields_are_all_filled(reduced_run):
     res = json.loads((reduced_run[0] / "results.json").read_text())
     from laser_station.reproduce import prose
@@ -366,6 +371,7 @@ def quick_report(tmp_path_factory):
     return out, time.perf_counter() - t0
 
 
+@pytest.mark.slow  # the reduced reproduction: about 11 s
 def test_quick_writes_its_subset_and_every_number_has_a_source(quick_report, reduced_run):
     out, wall = quick_report
     assert wall < 120.0

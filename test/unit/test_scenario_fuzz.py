@@ -46,6 +46,7 @@ def _check_message(exc: ScenarioError) -> str:
     return text
 
 
+@pytest.mark.slow  # 400 examples: about 5 s
 @settings(max_examples=400, deadline=None)
 @given(key=_KEYS, text=_BAD_TEXTS)
 def test_any_override_is_a_scenario_or_one_short_line(key, text):

@@ -145,6 +145,7 @@ def test_campaign_series_gives_the_runs_own_counts_and_delta_v(runs):
         a for a, _ in full.engagement_intervals_s]
 
 
+@pytest.mark.slow  # a campaign's plots: about 5 s
 def test_campaign_png_only_for_a_run_over_a_day(runs, tmp_path):
     long = engine.simulate(load_scenario(DEFAULT, [
         "orbit.altitude_km=600", "laser.intensity_W_m2=500", "stop.max_duration_s=104000"]))

@@ -125,6 +125,7 @@ def test_sweep_table_equals_direct_runs_and_pins_its_columns(tmp_path):
     assert (tmp_path / "s" / "sweep.png").stat().st_size > 20_000
 
 
+@pytest.mark.slow  # worker processes or a Dask cluster: 3-11 s
 def test_same_seed_same_table_on_one_or_two_workers(tmp_path):
     args = [str(DEFAULT), "--vary", "laser.coupling_N_per_W=uniform:1e-5:4e-5", "--vary",
             "laser.min_elevation_deg=normal:35:5", "--samples", "16", "--seed", "11",
@@ -158,6 +159,7 @@ def test_bad_study_input_is_one_line_exit_2(args, fragment, tmp_path):
     assert not (tmp_path / "x" / "results.csv").exists()
 
 
+@pytest.mark.slow  # worker processes or a Dask cluster: 3-11 s
 def test_unreachable_dask_scheduler_is_one_line_exit_1(tmp_path):
     res = cli("sweep", str(DEFAULT), "--grid", "laser.min_elevation_deg=20,30", "--engine",
               "dask", "--address", "tcp://127.0.0.1:9", "--out", str(tmp_path / "d"),
@@ -177,6 +179,7 @@ def test_bad_study_arguments_leave_no_folder(tmp_path):
     assert not (tmp_path / "new").exists()
 
 
+@pytest.mark.slow  # worker processes or a Dask cluster: 3-11 s
 def test_dask_without_an_address_starts_a_local_cluster(tmp_path):
     """``--engine dask`` alone: a LocalCluster of --workers processes for the study (what
     ``distributed.Client()`` does), the same table as the local engine's."""
@@ -211,6 +214,7 @@ def test_failed_runs_are_rows_with_their_error_and_exit_1(tmp_path, monkeypatch)
     assert rows[1]["deorbit_time_s"] == "" and float(rows[2]["deorbit_time_s"]) > 0
 
 
+@pytest.mark.slow  # worker processes or a Dask cluster: 3-11 s
 def test_dask_cluster_of_two_workers_equals_the_local_run():
     from distributed import LocalCluster
     dists = [sweep.parse_vary("laser.coupling_N_per_W=normal:2e-5:4e-6")]
