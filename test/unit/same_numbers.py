@@ -68,6 +68,14 @@ def _cell(text: str):
         return text  # true, false, a mode, an error, an empty cell: compared as text
 
 
+def read_md_row(header: str, line: str) -> dict:
+    """A Markdown table row as {column: cell} for :func:`walk`, the columns from the table's
+    ``header`` line: numbers parsed, every other cell kept as text."""
+    def split(row):
+        return [c.strip() for c in row.strip().strip("|").split("|")]
+    return dict(zip(split(header), map(_cell, split(line)), strict=True))
+
+
 def read_csv_table(path: Path) -> dict:
     """A CSV file as ``{"columns": [...], "lines": {"line N": {column: cell}}}`` for
     :func:`walk`: numbers parsed, every other cell kept as text; N is the line in the file,

@@ -18,6 +18,7 @@ from pathlib import Path
 import re
 
 import pytest
+from same_numbers import ACROSS_CPUS_REL, read_md_row, walk  # test/unit/same_numbers.py
 import yaml
 
 from laser_station.physics import beam
@@ -161,7 +162,11 @@ def test_the_deorbit_table_is_what_the_engine_gives():
     spec.loader.exec_module(runs)
     doc = (ROOT / "docs" / "literature.md").read_text()
     block = doc.split(runs.START)[1].split(runs.END)[0]
-    rows = [line for line in block.strip().splitlines()[2:]]
+    header, _, *rows = block.strip().splitlines()
     assert len(rows) == len(runs.CASES)
+    # The table prints one decimal (peak T none): a number within ACROSS_CPUS_REL of a
+    # rounding boundary prints either way on another CPU (DLR 20 cm, mu 10: delta-v
+    # 356.95014, 3.8e-7 above 356.95), so each may differ by one unit of its last digit.
     for case, line in zip(runs.CASES, rows):
-        assert runs.row(*case) == line, case[0]
+        walk(read_md_row(header, runs.row(*case)), read_md_row(header, line), case[0],
+             rel=ACROSS_CPUS_REL, quanta={"peak T (K)": 1.0}, quantum=0.1)
