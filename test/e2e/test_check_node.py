@@ -1,6 +1,5 @@
 """`laser-station check-node`: the built-in nodes and the examples conform, broken nodes do not."""
 
-import os
 from pathlib import Path
 import subprocess
 import sys
@@ -11,7 +10,6 @@ pytestmark = pytest.mark.e2e
 
 ROOT = Path(__file__).resolve().parents[2]
 PY = sys.executable
-_BASE = 70 + os.getpid() % 17  # apart from test_graph.py's ids; with the offsets, <= 101
 EXAMPLES = {
     "tracker": f"{PY} {ROOT}/examples/noisy_tracker/noisy_tracker.py --ros-args --params-file "
                "{params}",
@@ -28,27 +26,27 @@ BAD_TRACKER = f"{PY} {ROOT}/test/e2e/bad_tracker_node.py"
 NEEDS = {EXAMPLES["laser"]: ["--set", "laser.model=pulsed"]}
 
 
-def _start(role, command, offset):
+def _start(role, command):
+    """check-node without --domain-id: it claims a free one, as `laser-station run` does."""
     args = [PY, "-m", "laser_station.cli", "check-node", role]
     if command:
         args += [command, *NEEDS.get(command, [])]
-    return subprocess.Popen(args + ["--domain-id", str(_BASE + offset)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    return subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            cwd=ROOT)
 
 
-CONFORMING = [("tracker", None, 3), ("laser", None, 4), ("drag", None, 5),
-              ("tracker", EXAMPLES["tracker"], 6), ("laser", EXAMPLES["laser"], 7),
-              ("srp", EXAMPLES["srp"], 8)]
-BROKEN = [("drag", f"{BAD} nan", 9), ("drag", f"{BAD} frame", 10),
-          ("tracker", f"{BAD_TRACKER} nan", 12), ("tracker", f"{BAD_TRACKER} inf", 13),
-          ("tracker", f"{BAD_TRACKER} frame", 14)]
+CONFORMING = [("tracker", None), ("laser", None), ("drag", None),
+              ("tracker", EXAMPLES["tracker"]), ("laser", EXAMPLES["laser"]),
+              ("srp", EXAMPLES["srp"])]
+BROKEN = [("drag", f"{BAD} nan"), ("drag", f"{BAD} frame"), ("tracker", f"{BAD_TRACKER} nan"),
+          ("tracker", f"{BAD_TRACKER} inf"), ("tracker", f"{BAD_TRACKER} frame")]
 
 
 @pytest.fixture(scope="module")
 def checked():
     """Every check of this module's tables, run at once (each one spends most of its seven
-    seconds waiting on the graph; one after the other they took about 80 s): (role, command,
-    offset) -> the finished process."""
+    seconds waiting on the graph; one after the other they took about 80 s): (role, command)
+    -> the finished process."""
     procs = {case: _start(*case) for case in CONFORMING + BROKEN}
     done = {}
     try:
@@ -63,34 +61,29 @@ def checked():
     return done
 
 
-def check_node(checked, role, command, offset):
-    return checked[(role, command, offset)]
-
-
-@pytest.mark.parametrize("role, command, offset", CONFORMING)
-def test_conforms(role, command, offset, checked):
-    proc = check_node(checked, role, command, offset)
+@pytest.mark.parametrize("role, command", CONFORMING)
+def test_conforms(role, command, checked):
+    proc = checked[(role, command)]
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert proc.stdout.strip().splitlines()[-1] == f"{role}: conforms"
 
 
-@pytest.mark.parametrize("mode, fragment, offset", [("nan", "non-finite force", 9),
-                                                    ("frame", "frame_id 'map'", 10)])
-def test_broken_node_does_not_conform(mode, fragment, offset, checked):
-    proc = check_node(checked, "drag", f"{BAD} {mode}", offset)
+@pytest.mark.parametrize("mode, fragment", [("nan", "non-finite force"),
+                                            ("frame", "frame_id 'map'")])
+def test_broken_node_does_not_conform(mode, fragment, checked):
+    proc = checked[("drag", f"{BAD} {mode}")]
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert fragment in proc.stdout and "violation: drag/force" in proc.stdout, proc.stdout
     assert "contract violation(s)" in proc.stdout.splitlines()[-1]
 
 
-@pytest.mark.parametrize("mode, fragment, offset", [
-    ("nan", "a non-finite (NaN) line of sight at every one of the 8 steps well above epsilon",
-     12),
-    ("inf", "non-finite line of sight pose.pose.position = (inf, 0, 0) m", 13),
-    ("frame", "frame_id 'map', expected 'eci'", 14)])
-def test_broken_tracker_does_not_conform(mode, fragment, offset, checked):
+@pytest.mark.parametrize("mode, fragment", [
+    ("nan", "a non-finite (NaN) line of sight at every one of the 8 steps well above epsilon"),
+    ("inf", "non-finite line of sight pose.pose.position = (inf, 0, 0) m"),
+    ("frame", "frame_id 'map', expected 'eci'")])
+def test_broken_tracker_does_not_conform(mode, fragment, checked):
     """Always NaN (no track even at culmination), an infinite line of sight, frame "map"."""
-    proc = check_node(checked, "tracker", f"{BAD_TRACKER} {mode}", offset)
+    proc = checked[("tracker", f"{BAD_TRACKER} {mode}")]
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert fragment in proc.stdout and "violation: tracker/track" in proc.stdout, proc.stdout
     assert "tracker: " in proc.stdout.splitlines()[-1] and "contract violation(s)" in \
@@ -105,7 +98,7 @@ def test_silent_node_misses_steps():
               "n.create_subscription(Odometry, 'debris/state', lambda m: None, 10); "
               "rclpy.spin(n)\"")
     proc = subprocess.run([PY, "-m", "laser_station.cli", "check-node", "drag", silent,
-                           "--domain-id", str(_BASE + 11), "--timeout", "1"],
+                           "--timeout", "1"],
                           capture_output=True, text=True, cwd=ROOT, timeout=180)
     assert proc.returncode == 1
     assert "no answer within 1 s (a missed step)" in proc.stdout, proc.stdout

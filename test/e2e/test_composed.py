@@ -1,11 +1,10 @@
 """``run --composed``: every built-in node in one process; the same figures, bag and failures
 as the separate processes (test_graph.py), a ``--replace`` node beside it, a station network.
 
-Each run has its own ROS_DOMAIN_ID (test_graph's SHORT scenario, about 150 steps).
+Each run claims a free ROS_DOMAIN_ID of its own (test_graph's SHORT scenario, about 150 steps).
 """
 
 import json
-import os
 from pathlib import Path
 import sys
 
@@ -22,14 +21,13 @@ from laser_station.sim.result import BEAM_COLUMNS
 pytestmark = pytest.mark.e2e
 
 ROOT = Path(__file__).resolve().parents[2]
-_BASE = 60 + os.getpid() % 30  # test_graph takes 20 .. 70: these stay <= 101 apart from it
 
 
 @pytest.fixture(scope="module")
 def composed_run(tmp_path_factory):
     s = load_scenario(DEFAULT, SHORT)
     out = tmp_path_factory.mktemp("composed") / "short"
-    res = orchestrator.run(s, out, domain_id=_BASE, composed=True)
+    res = orchestrator.run(s, out, composed=True)
     assert res.exit_code == 0, res.error
     return s, res
 
@@ -68,7 +66,7 @@ def test_node_failing_in_the_composed_process_is_named_and_the_run_fails(tmp_pat
     # The fixed step policy: the tracker raises at step 19, which the events policy's few
     # steps of this short run would not reach.
     s = load_scenario(DEFAULT, SHORT + ["integrator.policy=fixed"])
-    res = orchestrator.run(s, tmp_path / "raise", domain_id=_BASE + 1, composed=True,
+    res = orchestrator.run(s, tmp_path / "raise", composed=True,
                            node_classes={"tracker": raising})
     assert res.exit_code == orchestrator.EXIT_FAILED
     assert "node tracker failed in the composed process" in res.error, res.error
@@ -86,7 +84,7 @@ def test_replaced_node_runs_as_its_own_process_beside_the_composed_one(tmp_path)
     propagator and recorded; a zero force leaves the figures as simulate's."""
     node = f"{sys.executable} {ROOT / 'test' / 'e2e' / 'bad_force_node.py'} zero srp/force"
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path / "extra", domain_id=_BASE + 2, composed=True,
+    res = orchestrator.run(s, tmp_path / "extra", composed=True,
                            replace={"srp": node}, extra_force_topics=["srp/force"])
     assert res.exit_code == 0, res.error
     assert (res.out_dir / "logs" / "srp.log").is_file()
@@ -99,7 +97,7 @@ def test_composed_pulsed_laser_records_its_beam_and_equals_simulate(tmp_path):
     """laser/beam (JointState) in the composed process: the propagator waits for it, the bag
     holds it once per step and reads back into the engine's beam series."""
     s = load_scenario(DEFAULT, ["laser.model=pulsed", "stop.max_duration_s=2400"])
-    res = orchestrator.run(s, tmp_path / "pulsed", domain_id=_BASE + 4, composed=True)
+    res = orchestrator.run(s, tmp_path / "pulsed", composed=True)
     assert res.exit_code == 0, res.error
     sim = engine.simulate(s)
     assert_same_figures(res.result, sim)
@@ -112,7 +110,7 @@ def test_composed_pulsed_laser_records_its_beam_and_equals_simulate(tmp_path):
 
 def test_composed_network_keeps_the_station_namespaces(tmp_path):
     s = load_scenario(ROOT / "config" / "examples" / "network.yaml", ["stop.max_duration_s=7200"])
-    res = orchestrator.run(s, tmp_path / "net", domain_id=_BASE + 3, composed=True)
+    res = orchestrator.run(s, tmp_path / "net", composed=True)
     assert res.exit_code == 0, res.error
     sim = engine.simulate(s, record=False)
     assert res.result.stations == sim.stations

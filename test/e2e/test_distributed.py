@@ -26,7 +26,6 @@ DEFAULT = ROOT / "config" / "default.yaml"
 SHORT = ["laser.coupling_N_per_W=1e-4", "stop.max_duration_s=7200"]
 CLI = [sys.executable, "-m", "laser_station.cli"]
 _PID = os.getpid()
-_DOMAIN = 70 + _PID % 25  # ids 70..96 (+2), apart from test_graph.py's
 SUBNET = f"10.213.{20 + _PID % 200}"
 
 pytestmark = [
@@ -168,21 +167,21 @@ def seen_from_a(hosts, tmp_path, domain_id, peers, wait_s):
         stop(remote)
 
 
-def test_two_hosts_give_the_single_host_summary(hosts, tmp_path):
+def test_two_hosts_give_the_single_host_summary(hosts, tmp_path, free_domain_id):
     """Multicast discovery (the default) across the veth pair."""
-    assert_single_host_summary(distributed_run(hosts, tmp_path, _DOMAIN))
+    assert_single_host_summary(distributed_run(hosts, tmp_path, free_domain_id()))
 
 
 @pytest.mark.skipif(shutil.which("iptables-legacy") is None,
                     reason="needs iptables-legacy (Debian: apt-get install iptables)")
-def test_static_peers_work_without_multicast(hosts, tmp_path):
+def test_static_peers_work_without_multicast(hosts, tmp_path, free_domain_id):
     for ns in hosts["ns"].values():
         sh("ip", "netns", "exec", ns, "iptables-legacy", "-A", "OUTPUT", "-d", "224.0.0.0/4",
            "-j", "DROP")
     peers = [hosts["ip"]["a"], hosts["ip"]["b"]]
     # The control: with multicast blocked and no peers, the hosts do not find each other.
     t0 = time.monotonic()
-    assert not seen_from_a(hosts, tmp_path, _DOMAIN + 1, None, wait_s=10.0)
+    assert not seen_from_a(hosts, tmp_path, free_domain_id(), None, wait_s=10.0)
     assert time.monotonic() - t0 < 80.0
     # The documented setting: the same ROS_STATIC_PEERS list on both hosts.
-    assert_single_host_summary(distributed_run(hosts, tmp_path, _DOMAIN + 2, peers))
+    assert_single_host_summary(distributed_run(hosts, tmp_path, free_domain_id(), peers))

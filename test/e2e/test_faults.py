@@ -25,18 +25,6 @@ ROOT = Path(__file__).resolve().parents[2]
 DEFAULT = ROOT / "config" / "default.yaml"
 SHORT = ["laser.coupling_N_per_W=1e-4", "stop.max_duration_s=7200"]
 LONG = ["laser.coupling_N_per_W=0", "stop.max_duration_s=400000", "integrator.max_step_s=1"]
-_BASE = 60 + os.getpid() % 25  # with the offsets (up to 15), <= 101
-
-
-def _free_id() -> int:
-    """A domain id no run on this machine holds now, for a test that must know the id of a
-    run it starts (claimed and released; the tests added since the locks let `run` pick its
-    own id, which keeps them within 1..101 and apart from every other run)."""
-    d, lock = orchestrator.claim_domain_id()
-    lock.close()
-    return d
-
-
 def _wait_stepping(proc, log: Path, timeout_s: float = 60.0) -> None:
     """Until the run's first step is answered (the propagator logs it)."""
     end = time.monotonic() + timeout_s
@@ -54,8 +42,7 @@ def report_cli(bag_dir: Path, out: Path):
 @pytest.fixture(scope="module")
 def whole(tmp_path_factory):
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path_factory.mktemp("whole") / "run", domain_id=_BASE,
-                           record_mode="all")
+    res = orchestrator.run(s, tmp_path_factory.mktemp("whole") / "run", record_mode="all")
     assert res.exit_code == 0, res.error
     return res
 
@@ -118,7 +105,7 @@ def test_a_bag_cut_anywhere_is_a_result_or_one_line(whole, tmp_path, fraction):
 
 def test_a_damaged_sqlite3_bag_is_one_line(tmp_path):
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path / "sq", domain_id=_BASE + 1, storage="sqlite3")
+    res = orchestrator.run(s, tmp_path / "sq", storage="sqlite3")
     assert res.exit_code == 0, res.error
     db = next(res.bag_path.glob("*.db3"))
     with db.open("r+b") as fh:
@@ -132,7 +119,7 @@ def test_a_damaged_sqlite3_bag_is_one_line(tmp_path):
 def test_killed_recorder_leaves_a_readable_bag_and_a_summary(tmp_path, cli):
     out = tmp_path / "k"
     proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out", str(out),
-               "--domain-id", str(_BASE + 2), "--quiet", "--record", "all")
+               "--quiet", "--record", "all")
     _wait_stepping(proc, out / "logs" / "propagator.log")
     time.sleep(2.5)  # more than a flush interval: steps are on disk
     pids = json.loads((out / "pids.json").read_text())
@@ -162,7 +149,7 @@ def _alive(pid: int) -> bool:
 def test_nodes_end_with_a_sigkilled_orchestrator_and_the_bag_reads(tmp_path, cli, composed):
     out = tmp_path / "o"
     proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out", str(out),
-               "--domain-id", str(_BASE + 3 + composed), "--quiet", "--record", "all",
+               "--quiet", "--record", "all",
                *(["--composed"] if composed else []))
     _wait_stepping(proc, out / "logs" / ("composed.log" if composed else "propagator.log"))
     time.sleep(1.5)
@@ -224,7 +211,7 @@ def test_ctrl_c_while_the_command_starts_is_clean():
 def test_double_ctrl_c_or_sighup_ends_cleanly_with_a_summary(tmp_path, cli, sig):
     out = tmp_path / "i"
     proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out", str(out),
-               "--domain-id", str(_BASE + 5 + (sig == signal.SIGHUP)), "--quiet")
+               "--quiet")
     _wait_stepping(proc, out / "logs" / "propagator.log")
     time.sleep(1.0)
     proc.send_signal(sig)
@@ -252,7 +239,7 @@ def test_bad_commands_and_roles_are_one_line(tmp_path, args, fragment, code):
     cmd = [sys.executable, "-m", "laser_station.cli", *args]
     if args[0] == "run":
         cmd[4:4] = [str(DEFAULT)]
-        cmd += ["--out", str(tmp_path / "r"), "--domain-id", str(_BASE + 7), "--quiet"]
+        cmd += ["--out", str(tmp_path / "r"), "--quiet"]
     else:
         cmd += ["--scenario", str(DEFAULT)]
     res = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=120)
@@ -269,7 +256,7 @@ def test_a_space_and_a_quote_in_the_out_path_reach_the_node_whole(tmp_path):
     # The node starts only if its first argument is the parameter file, whole.
     cmd = f"sh -c 'test -f \"$0\" && exec {node}' {{params}}"
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, out, domain_id=_BASE + 8, record=False,
+    res = orchestrator.run(s, out, record=False,
                            replace={"srp": cmd}, extra_force_topics=["srp/force"])
     assert res.exit_code == 0, res.error
 
@@ -277,7 +264,7 @@ def test_a_space_and_a_quote_in_the_out_path_reach_the_node_whole(tmp_path):
 def test_a_reused_out_folder_is_refused_and_the_earlier_run_kept(whole):
     before = (whole.out_dir / "summary.json").read_bytes()
     with pytest.raises(orchestrator.RunError, match="holds an earlier run"):
-        orchestrator.run(load_scenario(DEFAULT, SHORT), whole.out_dir, domain_id=_BASE + 9)
+        orchestrator.run(load_scenario(DEFAULT, SHORT), whole.out_dir)
     res = subprocess.run([sys.executable, "-m", "laser_station.cli", "run", str(DEFAULT),
                           "--out", str(whole.out_dir), "--quiet"], capture_output=True,
                          text=True, cwd=ROOT, timeout=120)
@@ -300,12 +287,12 @@ def _error_line(err: str) -> str:
 
 
 BAD_TRACKS = [
-    ("inf", "non-finite line of sight pose.pose.position = (inf, 0, 0) m", 10),
-    ("frame", "header.frame_id 'map', expected 'eci'", 11),
+    ("inf", "non-finite line of sight pose.pose.position = (inf, 0, 0) m"),
+    ("frame", "header.frame_id 'map', expected 'eci'"),
     ("late", "header.stamp 1 ns is no debris/state's stamp (the step's state is stamped 0 ns): "
-             "copy the state's stamp", 12),
+             "copy the state's stamp"),
     ("early", "header.stamp -1 ns is no debris/state's stamp (the step's state is stamped 0 "
-              "ns)", 13),
+              "ns)"),
 ]
 
 
@@ -316,9 +303,8 @@ def bad_track_runs(tmp_path_factory):
     root = tmp_path_factory.mktemp("bad_tracks")
     procs = {mode: subprocess.Popen(
         [sys.executable, "-m", "laser_station.cli", "run", str(DEFAULT), *SMALL, "--replace",
-         f"tracker={BAD_TRACKER} {mode}", "--out", str(root / mode), "--domain-id",
-         str(_BASE + offset), "--quiet"], cwd=ROOT, stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE, text=True) for mode, _, offset in BAD_TRACKS}
+         f"tracker={BAD_TRACKER} {mode}", "--out", str(root / mode), "--quiet"], cwd=ROOT,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for mode, _ in BAD_TRACKS}
     done = {}
     try:
         for mode, p in procs.items():
@@ -332,9 +318,8 @@ def bad_track_runs(tmp_path_factory):
     return done
 
 
-@pytest.mark.parametrize("mode, problem, offset", BAD_TRACKS)
-def test_a_bad_track_stops_the_run_at_once_naming_the_tracker(bad_track_runs, mode, problem,
-                                                               offset):
+@pytest.mark.parametrize("mode, problem", BAD_TRACKS)
+def test_a_bad_track_stops_the_run_at_once_naming_the_tracker(bad_track_runs, mode, problem):
     """The laser node refuses the first bad track (exit 3): the run's error line names the
     topic, the tracker, the field and the value; the propagator never times out on /laser."""
     out, code, err = bad_track_runs[mode]
@@ -351,7 +336,7 @@ def test_a_stopped_tracker_is_named_not_the_laser(tmp_path, cli, silence):
     propagator's timeout names the tracker first, with the stamp it never sent."""
     out = tmp_path / "stopped"
     proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out", str(out),
-               "--domain-id", str(_BASE + 14), "--quiet")
+               "--quiet")
     _wait_stepping(proc, out / "logs" / "propagator.log")
     time.sleep(1.0)
     pids = json.loads((out / "pids.json").read_text())
@@ -369,7 +354,7 @@ def test_a_slow_but_healthy_tracker_fails_nothing(tmp_path):
     """A tracker 3.5 s late with one step (resent meanwhile, within answer_timeout_s): the run
     ends normally, nobody blamed."""
     s = load_scenario(DEFAULT, ["stop.max_duration_s=600"])
-    res = orchestrator.run(s, tmp_path / "slow", domain_id=_BASE + 15, record=False,
+    res = orchestrator.run(s, tmp_path / "slow", record=False,
                            replace={"tracker": f"{BAD_TRACKER} slow"})
     assert res.exit_code == 0, res.error
     assert res.result.sim_steps > 3 and not res.result.interrupted
@@ -377,11 +362,12 @@ def test_a_slow_but_healthy_tracker_fails_nothing(tmp_path):
     assert "resending step" in log  # it was slow
 
 
-def test_a_domain_id_held_by_another_run_is_refused_and_its_lock_removed(tmp_path, cli):
+def test_a_domain_id_held_by_another_run_is_refused_and_its_lock_removed(tmp_path, cli,
+                                                                          free_domain_id):
     """`run --domain-id N` (and `check-node`) while another run holds N: one line naming the
     id and the holder's pid, exit 2, nothing started or written; the holder's lock file is
     gone once it ends."""
-    d = _free_id()
+    d = free_domain_id()
     first = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out",
                 str(tmp_path / "first"), "--domain-id", str(d), "--quiet")
     _wait_stepping(first, tmp_path / "first" / "logs" / "propagator.log")
@@ -502,11 +488,12 @@ rclpy.spin(node)
 """
 
 
-def test_a_second_graph_on_the_domain_is_named_and_the_run_stopped(tmp_path, cli):
+def test_a_second_graph_on_the_domain_is_named_and_the_run_stopped(tmp_path, cli,
+                                                                   free_domain_id):
     """A node that holds no lock (another host's graph, say) publishes debris/state on the
     domain: the run stops within seconds of discovering it (the propagator refuses to step,
     the orchestrator and the recorder refuse as well), one line naming it, exit 1."""
-    d = _free_id()
+    d = free_domain_id()
     script = tmp_path / "intruder.py"
     script.write_text(INTRUDER)
     intruder = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,

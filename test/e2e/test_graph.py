@@ -1,7 +1,7 @@
 """End to end with real node processes: the orchestrator, the recording, failures, isolation.
 
-Each test uses its own ROS_DOMAIN_ID. Scenarios are short: a strong laser (10 dyne/W) brings the
-perigee down in the first pass, about 150 steps.
+Each run claims a free ROS_DOMAIN_ID of its own, as `laser-station run` does. Scenarios are
+short: a strong laser (10 dyne/W) brings the perigee down in the first pass, about 150 steps.
 """
 
 import json
@@ -28,11 +28,6 @@ DEFAULT = ROOT / "config" / "default.yaml"
 SHORT = ["laser.coupling_N_per_W=1e-4", "stop.max_duration_s=7200"]
 # A long run to interrupt: drag only, 1 s steps for hours (minutes of wall time).
 LONG = ["laser.coupling_N_per_W=0", "stop.max_duration_s=400000", "integrator.max_step_s=1"]
-_BASE = 20 + os.getpid() % 30  # domain ids _BASE .. _BASE + 20 stay <= 101
-
-
-def domain(offset: int) -> int:
-    return _BASE + offset
 
 
 def same(a, b, rel=1e-9):
@@ -55,7 +50,7 @@ def assert_same_figures(run_res, sim_res):
 def short_run(tmp_path_factory):
     s = load_scenario(DEFAULT, SHORT)
     out = tmp_path_factory.mktemp("run") / "short"
-    res = orchestrator.run(s, out, domain_id=domain(0))
+    res = orchestrator.run(s, out)
     assert res.exit_code == 0, res.error
     return s, res
 
@@ -101,7 +96,7 @@ def test_bag_reads_with_mcap_and_report_reproduces_summary(short_run, tmp_path):
 
 def test_sqlite3_storage(tmp_path):
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path / "sq", domain_id=domain(1), storage="sqlite3")
+    res = orchestrator.run(s, tmp_path / "sq", storage="sqlite3")
     assert res.exit_code == 0, res.error
     assert list(res.bag_path.glob("*.db3"))
     assert report.result_from_bag(res.bag_path).sim_steps == res.result.sim_steps
@@ -110,7 +105,7 @@ def test_sqlite3_storage(tmp_path):
 @pytest.mark.slow
 def test_default_scenario_run_equals_simulate(tmp_path):
     s = load_scenario(DEFAULT)
-    res = orchestrator.run(s, tmp_path / "default", domain_id=domain(2))
+    res = orchestrator.run(s, tmp_path / "default")
     assert res.exit_code == 0, res.error
     assert_same_figures(res.result, engine.simulate(s, record=False))
     assert res.result.wall_time_s < 60.0
@@ -128,7 +123,7 @@ def _wait_for(path: Path, text: str, timeout_s: float = 60.0):
 def test_killed_node_is_named_and_the_partial_bag_reads(tmp_path, cli):
     out = tmp_path / "kill"
     proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out", str(out),
-               "--domain-id", str(domain(3)), "--quiet")
+               "--quiet")
     _wait_for(out / "logs" / "propagator.log", "first step answered")
     time.sleep(1.0)
     pids = json.loads((out / "pids.json").read_text())
@@ -148,7 +143,7 @@ def test_killed_node_is_named_and_the_partial_bag_reads(tmp_path, cli):
 def test_sigint_gives_interrupted_summary_and_readable_bag(tmp_path, cli):
     out = tmp_path / "int"
     proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out", str(out),
-               "--domain-id", str(domain(4)), "--quiet", "--record", "all")
+               "--quiet", "--record", "all")
     _wait_for(out / "logs" / "propagator.log", "first step answered")
     time.sleep(1.0)
     proc.send_signal(signal.SIGINT)
@@ -165,8 +160,7 @@ def test_sigint_gives_interrupted_summary_and_readable_bag(tmp_path, cli):
 def test_bad_replacement_force_is_refused_by_name(tmp_path, mode, fragment):
     bad = f"{sys.executable} {ROOT / 'test' / 'e2e' / 'bad_force_node.py'} {mode}"
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path / mode, domain_id=domain(5 + (mode == "frame")),
-                           replace={"drag": bad})
+    res = orchestrator.run(s, tmp_path / mode, replace={"drag": bad})
     assert res.exit_code != 0
     assert "drag/force" in res.error and "/bad_drag" in res.error and fragment in res.error, \
         res.error
@@ -175,24 +169,26 @@ def test_bad_replacement_force_is_refused_by_name(tmp_path, mode, fragment):
 def test_two_parallel_runs_do_not_interfere(tmp_path, cli):
     sets = {"a": ["laser.coupling_N_per_W=1e-4"], "b": ["laser.coupling_N_per_W=6e-5"]}
     procs = {}
-    for k, (name, extra) in enumerate(sets.items()):
+    for name, extra in sets.items():  # each claims a free domain id
         args = sum((["--set", x] for x in SHORT + extra), [])
-        procs[name] = cli("run", str(DEFAULT), *args, "--out", str(tmp_path / name),
-                          "--domain-id", str(domain(8 + k)), "--quiet")
+        procs[name] = cli("run", str(DEFAULT), *args, "--out", str(tmp_path / name), "--quiet")
     for p in procs.values():
         _, err = p.communicate(timeout=180)
         assert p.returncode == 0, err
+    domains = set()
     for name, extra in sets.items():
         summary = json.loads((tmp_path / name / "summary.json").read_text())
         sim = engine.simulate(load_scenario(DEFAULT, SHORT + extra), record=False)
         assert summary["sim_steps"] == sim.sim_steps
         assert same(summary["deorbit_time_s"], sim.deorbit_time_s)
+        domains.add(summary["ros_domain_id"])
+    assert len(domains) == 2, domains
 
 
 def test_silent_node_is_named_within_seconds(tmp_path, cli, silence):
     out = tmp_path / "silent"
     proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out", str(out),
-               "--domain-id", str(domain(10)), "--quiet")
+               "--quiet")
     _wait_for(out / "logs" / "propagator.log", "first step answered")
     time.sleep(1.0)
     pids = json.loads((out / "pids.json").read_text())
@@ -205,17 +201,18 @@ def test_silent_node_is_named_within_seconds(tmp_path, cli, silence):
     assert report.result_from_bag(out / "bag").interrupted
 
 
-def test_external_role_started_by_hand(tmp_path):
+def test_external_role_started_by_hand(tmp_path, free_domain_id):
     """--external tracker: the orchestrator waits for a tracker it did not start."""
     from laser_station.ros.nodes.base import write_params_file
     s = load_scenario(DEFAULT, SHORT)
     params = tmp_path / "tracker_params.yaml"
     write_params_file(params, s, {"tracker": (tuple(s.to_dict()), {})})
-    env = orchestrator.node_env(domain(11), tmp_path / "log", localhost=False)
+    domain_id = free_domain_id()
+    env = orchestrator.node_env(domain_id, tmp_path / "log", localhost=False)
     hand = subprocess.Popen(orchestrator.builtin_command("tracker", params), env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        res = orchestrator.run(s, tmp_path / "ext", domain_id=domain(11), external=["tracker"])
+        res = orchestrator.run(s, tmp_path / "ext", domain_id=domain_id, external=["tracker"])
     finally:
         hand.send_signal(signal.SIGINT)
         hand.wait(timeout=20)
@@ -226,8 +223,7 @@ def test_external_role_started_by_hand(tmp_path):
 
 def test_missing_external_role_is_named(tmp_path):
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path / "noext", domain_id=domain(12), external=["laser"],
-                           connect_timeout_s=8.0)
+    res = orchestrator.run(s, tmp_path / "noext", external=["laser"], connect_timeout_s=8.0)
     assert res.exit_code != 0
     assert "graph not connected" in res.error and "laser (laser/force)" in res.error, res.error
 
@@ -236,7 +232,7 @@ def test_extra_force_node_through_replace(tmp_path):
     """A new role adds its topic to the propagator's force_topics without code changes."""
     node = f"{sys.executable} {ROOT / 'test' / 'e2e' / 'bad_force_node.py'} zero srp/force"
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path / "extra", domain_id=domain(13), replace={"srp": node},
+    res = orchestrator.run(s, tmp_path / "extra", replace={"srp": node},
                            extra_force_topics=["srp/force"])
     assert res.exit_code == 0, res.error
     params = (res.out_dir / "params.yaml").read_text()
@@ -265,7 +261,7 @@ def test_figures_replayed_from_the_steps_equal_the_propagators(short_run):
 
 def test_replacement_that_cannot_start_is_named(tmp_path):
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path / "nostart", domain_id=domain(14),
+    res = orchestrator.run(s, tmp_path / "nostart",
                            replace={"tracker": "no_such_program_xyz {params}"})
     assert res.exit_code != 0
     assert "cannot start node tracker" in res.error and "no_such_program_xyz" in res.error
@@ -275,7 +271,7 @@ def test_replacement_that_cannot_start_is_named(tmp_path):
 def test_no_record_run_reports_the_same_figures(tmp_path):
     """Without a bag the figures come from the summary topic; they must arrive and agree."""
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path / "norec", domain_id=domain(15), record=False)
+    res = orchestrator.run(s, tmp_path / "norec", record=False)
     assert res.exit_code == 0, res.error
     assert res.result is not None and res.bag_path is None
     assert (res.out_dir / "summary.json").is_file()
@@ -287,7 +283,7 @@ def test_nrlmsis_run_equals_simulate(tmp_path):
     """The drag node computes NRLMSIS 2.1 (pymsis) like the engine's drag role: 1e-9."""
     s = load_scenario(DEFAULT, SHORT + ["atmosphere.model=nrlmsis", "atmosphere.f107_sfu=180",
                                         "atmosphere.f107a_sfu=160", "atmosphere.ap=12"])
-    res = orchestrator.run(s, tmp_path / "msis", domain_id=domain(16), record=False)
+    res = orchestrator.run(s, tmp_path / "msis", record=False)
     assert res.exit_code == 0, res.error
     sim = engine.simulate(s, record=False)
     assert_same_figures(res.result, sim)
@@ -302,7 +298,7 @@ def test_pulsed_laser_with_nrlmsis_run_equals_simulate(tmp_path):
     s = load_scenario(DEFAULT, ["laser.model=pulsed", "atmosphere.model=nrlmsis",
                                 "atmosphere.f107_sfu=150", "atmosphere.f107a_sfu=150",
                                 "atmosphere.ap=15"])
-    res = orchestrator.run(s, tmp_path / "pulsed", domain_id=domain(17))
+    res = orchestrator.run(s, tmp_path / "pulsed")
     assert res.exit_code == 0, res.error
     sim = engine.simulate(s)
     assert_same_figures(res.result, sim)

@@ -3,7 +3,6 @@
 from dataclasses import fields
 import importlib.util
 import math
-import os
 from pathlib import Path
 import sys
 
@@ -22,7 +21,6 @@ DEFAULT = ROOT / "config" / "default.yaml"
 SHORT = ["laser.coupling_N_per_W=1e-4", "stop.max_duration_s=7200"]
 PULSED = ["laser.model=pulsed"]
 PY = sys.executable
-_BASE = 70 + os.getpid() % 25  # apart from test_graph.py's ids
 
 
 def example(name):
@@ -46,7 +44,7 @@ def test_noisy_tracker_misses_reduce_engagements(tmp_path):
                                 "stop.max_duration_s=18000", "integrator.policy=fixed"])
     base = engine.simulate(s, record=False)
     assert base.engagements == 4
-    res = orchestrator.run(s, tmp_path / "noisy", domain_id=_BASE + 12,
+    res = orchestrator.run(s, tmp_path / "noisy",
                            replace={"tracker": example("noisy_tracker") + " -p seed:=7"})
     assert res.exit_code == 0, res.error
     assert 1 <= res.result.engagements < base.engagements
@@ -86,7 +84,7 @@ def test_phipps_coupling_is_zero_below_threshold_and_peaks_at_optimum():
 
 def test_phipps_laser_run_finishes_and_differs_from_builtin(tmp_path):
     s = load_scenario(DEFAULT, PULSED + ["laser.pulse_energy_J=1000"])
-    res = orchestrator.run(s, tmp_path / "phipps", domain_id=_BASE + 13,
+    res = orchestrator.run(s, tmp_path / "phipps",
                            replace={"laser": example("phipps_laser")})
     assert res.exit_code == 0, res.error
     builtin = engine.simulate(s, record=False)
@@ -101,7 +99,7 @@ def test_phipps_laser_run_finishes_and_differs_from_builtin(tmp_path):
 
 def test_phipps_laser_refuses_the_intensity_model(tmp_path):
     res = orchestrator.run(load_scenario(DEFAULT, SHORT), tmp_path / "phipps_i",
-                           domain_id=_BASE + 15, replace={"laser": example("phipps_laser")})
+                           replace={"laser": example("phipps_laser")})
     assert res.exit_code != 0
     # One line naming the key, the value and what is allowed (not a traceback of int()).
     refusal = ("phipps_laser: laser.model = 'intensity'; expected 'pulsed' (this plug-in "
@@ -115,7 +113,7 @@ def test_srp_node_is_summed_through_force_topics(tmp_path):
     # The thesis baseline: one engagement, then drag de-orbits it in 3.7 h, through the Earth's
     # shadow (the first pass, at 2 am local time, is in it) and the sunlight.
     s = load_scenario(DEFAULT)
-    res = orchestrator.run(s, tmp_path / "srp", domain_id=_BASE + 14,
+    res = orchestrator.run(s, tmp_path / "srp",
                            replace={"srp": example("srp_force")},
                            extra_force_topics=["srp/force"], record_mode="all")
     assert res.exit_code == 0, res.error

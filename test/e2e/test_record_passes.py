@@ -7,7 +7,6 @@ approximate, on stderr and in summary.json.
 """
 
 import json
-import os
 from pathlib import Path
 import signal
 import time
@@ -29,13 +28,12 @@ SHORT = ["laser.coupling_N_per_W=1e-4", "stop.max_duration_s=7200", "output.deci
          "integrator.policy=fixed"]
 # A long run to interrupt: drag only, 1 s steps (minutes of wall time).
 LONG = ["laser.coupling_N_per_W=0", "stop.max_duration_s=400000", "integrator.max_step_s=1"]
-_BASE = 55 + os.getpid() % 40  # domain ids _BASE .. _BASE + 2 stay <= 101
 
 
 @pytest.fixture(scope="module")
 def passes_run(tmp_path_factory):
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path_factory.mktemp("rec") / "passes", domain_id=_BASE,
+    res = orchestrator.run(s, tmp_path_factory.mktemp("rec") / "passes",
                            record_mode="passes")
     assert res.exit_code == 0, res.error
     return s, res
@@ -71,8 +69,7 @@ def test_interrupted_passes_run_reads_back_and_says_what_is_approximate(tmp_path
     # A pulsed laser too weak to ablate (it never fires): the target's cooling is approximate.
     sets = sum((["--set", x] for x in LONG + ["laser.model=pulsed", "laser.pulse_energy_J=1"]),
                [])
-    proc = cli("run", str(DEFAULT), *sets, "--record", "passes", "--out", str(out),
-               "--domain-id", str(_BASE + 1), "--quiet")
+    proc = cli("run", str(DEFAULT), *sets, "--record", "passes", "--out", str(out), "--quiet")
     log = out / "logs" / "propagator.log"
     end = time.monotonic() + 90.0
     while not (log.exists() and "first step answered" in log.read_text(errors="replace")):

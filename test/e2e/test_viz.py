@@ -24,7 +24,6 @@ DEFAULT = ROOT / "config" / "default.yaml"
 # Steps of at most 20 s: enough arrays and map points to compare (the events policy would take
 # a few dozen steps of minutes).
 SHORT = ["laser.coupling_N_per_W=1e-4", "stop.max_duration_s=7200", "integrator.max_step_s=20"]
-_BASE = 40 + __import__("os").getpid() % 40
 
 
 def read(bag_dir: Path) -> dict:
@@ -41,8 +40,8 @@ def read(bag_dir: Path) -> dict:
 def runs(tmp_path_factory):
     s = load_scenario(DEFAULT, SHORT)
     root = tmp_path_factory.mktemp("viz")
-    on = orchestrator.run(s, root / "on", domain_id=_BASE, record_mode="all")
-    off = orchestrator.run(s, root / "off", domain_id=_BASE + 1, record_mode="all", viz=False)
+    on = orchestrator.run(s, root / "on", record_mode="all")  # each claims a free domain id
+    off = orchestrator.run(s, root / "off", record_mode="all", viz=False)
     assert on.exit_code == 0 and off.exit_code == 0, (on.error, off.error)
     return s, on, off
 

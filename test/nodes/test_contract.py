@@ -12,6 +12,7 @@ from laser_station.ros.nodes.laser import LaserNode
 from laser_station.ros.nodes.propagator import PropagatorNode
 from laser_station.ros.nodes.recorder import RecorderNode
 from laser_station.ros.nodes.tracker import TrackerNode
+from laser_station.ros.orchestrator import claim_domain_id
 
 ROOT = Path(__file__).resolve().parents[2]
 NODES = {"propagator": PropagatorNode, "tracker": TrackerNode, "laser": LaserNode,
@@ -21,10 +22,14 @@ NODES = {"propagator": PropagatorNode, "tracker": TrackerNode, "laser": LaserNod
 @pytest.fixture
 def context(tmp_path, monkeypatch, localhost_transport):
     monkeypatch.setenv("ROS_LOG_DIR", str(tmp_path / "log"))
+    domain_id, lock = claim_domain_id()  # held while the nodes exist, as a run holds its id
     ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=200 % 101 + 1)
-    yield ctx
-    rclpy.shutdown(context=ctx)
+    rclpy.init(context=ctx, domain_id=domain_id)
+    try:
+        yield ctx
+    finally:
+        rclpy.shutdown(context=ctx)
+        lock.close()
 
 
 def _endpoints(node):

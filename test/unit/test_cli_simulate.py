@@ -8,6 +8,7 @@ import sys
 
 import pytest
 
+from laser_station.ros import orchestrator
 from laser_station.sim.output import TIMESERIES_COLUMNS
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -138,8 +139,12 @@ def test_bad_record_value_is_one_line_exit_2(tmp_path, extra, fragment):
 
 
 def test_bad_record_value_for_a_recorder_node_is_one_line_exit_2(tmp_path):
-    proc = run_cli("node", "recorder", str(DEFAULT), "--record", "every", "--domain-id", "5",
-                   "--out", str(tmp_path / "n"))
+    domain_id, lock = orchestrator.claim_domain_id()  # no other run's, should it start
+    try:
+        proc = run_cli("node", "recorder", str(DEFAULT), "--record", "every", "--domain-id",
+                       str(domain_id), "--out", str(tmp_path / "n"))
+    finally:
+        lock.close()
     assert proc.returncode == 2, proc.stdout + proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "--record 'every'; expected one of all, passes" in lines[0]
