@@ -33,7 +33,8 @@ def walk(a, b, path="results", rel=1e-9, skip=(), quanta=None, quantum=0.0):
     None equal themselves). The message names the first differing path.
 
     ``quanta``: {key: q} for the leaves below a key that were rounded to a multiple of q: they
-    may differ by q more (two values either side of a rounding boundary, one q apart).
+    may differ by q more (two values either side of a rounding boundary, one q apart);
+    ``quantum``: the q of the leaves of no such key.
     """
     quanta = quanta or {}
     if isinstance(a, dict):
