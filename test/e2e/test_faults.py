@@ -535,16 +535,17 @@ def test_a_role_that_never_answers_is_named_not_taken_for_silence(tmp_path, cli)
     """An extra force node that never starts (`--replace srp="sleep 300"`), a missing
     `--external foo`, and an extra force node on the graph that never answers: each run ends
     with one line naming the role or node and its topic, exit 1, within a bounded time
-    (the connection's --connect-timeout, 12 s here, 60 s by default; the answer's 5 s), never
-    'fell silent'. The three run at once."""
+    (--connect-timeout, 12 s here, 60 s by default, for the connection and for the first
+    step's answers, start-up; a later step's answer gets 5 s), never 'fell silent'. The three
+    run at once."""
     mute = f"{sys.executable} {ROOT / 'test' / 'e2e' / 'bad_force_node.py'} mute srp/force"
     wait = ["--connect-timeout", "12"]
     cases = {"sleep": (["--replace", "srp=sleep 300", *wait],
                        "graph not connected after 12 s: no srp (srp/force)", 11.0, 45.0),
              "external": (["--external", "foo", *wait],
                           "graph not connected after 12 s: no foo (foo/force)", 11.0, 45.0),
-             "mute": (["--replace", f"srp={mute}"], "srp/force (publisher: /mute_force)",
-                      4.0, 30.0)}
+             "mute": (["--replace", f"srp={mute}", *wait], "srp/force (publisher: /mute_force)",
+                      11.0, 45.0)}
     procs, t0 = {}, time.monotonic()
     for name, (args, _, _, _) in cases.items():
         procs[name] = cli("run", str(DEFAULT), *sum((["--set", x] for x in SHORT), []),
