@@ -198,9 +198,10 @@ def load_class(spec: str):
     return getattr(module, name)
 
 
-def spin_composed(nodes: dict, bus: LocalBus, executor) -> None:
+def spin_composed(nodes: dict, bus: LocalBus, executor) -> bool:
     """Drain the bus and turn the executor until a node stops (the propagator at the end of
-    the run, or a node that failed)."""
+    the run, or a node that failed): True; or until the orchestrator is gone: False (the
+    lockstep must not go on, and the messages still queued are the next steps')."""
     from laser_station.ros.nodes.base import ParentWatch
     watch = ParentWatch()
     while True:
@@ -210,10 +211,10 @@ def spin_composed(nodes: dict, bus: LocalBus, executor) -> None:
         else:
             executor.spin_once(timeout_sec=0.1)
         if bus.failure is not None or any(n.done for n in nodes.values()):
-            return
+            return True
         if watch.gone():
             print(f"composed: {watch.reason()}", file=sys.stderr)
-            return
+            return False
 
 
 def _parse(argv: list[str]):
@@ -257,13 +258,16 @@ def main(argv: list[str] | None = None) -> int:
             executor = EventsExecutor()
             for node in nodes.values():
                 executor.add_node(node)
-            spin_composed(nodes, bus, executor)
-            if bus.failure is None:
-                bus.drain()  # the propagator's summary to the recorder, say
+            ended = spin_composed(nodes, bus, executor)
+            if ended and bus.failure is None:
+                # The propagator's summary to the recorder, say. Within END_S: an undrained
+                # queue would be the lockstep going on (with the orchestrator gone, a SIGKILLed
+                # run stepped on to its de-orbit, issue 19).
                 end = time.monotonic() + END_S
+                bus.drain(end)
                 while time.monotonic() < end and bus.failure is None:
                     executor.spin_once(timeout_sec=max(0.0, end - time.monotonic()))
-                    bus.drain()
+                    bus.drain(end)
     except (KeyboardInterrupt, ExternalShutdownException):
         interrupted = True
     finally:
