@@ -12,7 +12,17 @@ import signal
 import sys
 import time
 
-from laser_station.scenario import (
+#: The signals that stop a command (Ctrl-C, ``kill``, a closed terminal).
+HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+#: This process is the command (``laser-station``, ``python -m laser_station.cli``): the stop
+#: signals are held back from here, through the imports below (numpy, numba and rclpy broke
+#: off inside theirs: a traceback, a Ctrl-C swallowed, or Python's flag of an unhandled
+#: Ctrl-C left set, exit -2 after "interrupted"), until :func:`main` lets them through where
+#: the command handles them. A program that imports this module is left as it is.
+if Path(sys.argv[0]).name in ("laser-station", "cli.py"):
+    signal.pthread_sigmask(signal.SIG_BLOCK, HELD_SIGNALS)
+
+from laser_station.scenario import (  # noqa: E402 - after the signals are held
     ScenarioError,
     cut_text,
     error_line,
@@ -249,6 +259,8 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     args = build_parser().parse_args(argv)
     try:
+        if args.command not in ("simulate", "run"):  # these two let them through themselves
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, HELD_SIGNALS)
         if args.command == "simulate":
             return _simulate(args)
         if args.command == "run":
@@ -276,10 +288,6 @@ def main(argv: list[str] | None = None) -> int:
         _error(exc)
         return EXIT_USAGE
     return EXIT_USAGE
-
-
-#: The signals that stop a command (Ctrl-C, ``kill``, a closed terminal).
-HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 
 @contextlib.contextmanager
@@ -314,6 +322,9 @@ def _simulate_held(args, release) -> int:
     out_dir = args.out or results.new_run_dir("runs", "reference" if args.reference
                                               else "simulate")
     try:
+        # Every kernel loaded while the signals are held: a Ctrl-C inside numba's loading
+        # was swallowed there (the run went on, exit 0) or killed the process by SIGINT.
+        engine.warm_up()
         if args.reference:
             release()
             result = engine.simulate_reference(scenario)
