@@ -510,7 +510,9 @@ def test_a_second_graph_on_the_domain_is_named_and_the_run_stopped(tmp_path, cli
     finally:
         intruder.kill()
         intruder.communicate()
-    line = err.strip().splitlines()[0]
+    # The error is the last line (a warning about the figures of a run cut short, when it
+    # had stepped before the intruder was seen, comes before it).
+    line = err.strip().splitlines()[-1]
     assert proc.returncode == 1 and line.startswith("laser-station: error: "), err
     assert len(line) <= 300 and "/intruder" in line and f"ROS domain {d}" in line, err
     if (out / "summary.json").exists():  # none if it stopped before the bag's first step
