@@ -259,7 +259,7 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     args = build_parser().parse_args(argv)
     try:
-        if args.command not in ("simulate", "run"):  # these two let them through themselves
+        if args.command not in ("simulate", "run", "sweep", "montecarlo"):  # let through there
             signal.pthread_sigmask(signal.SIG_UNBLOCK, HELD_SIGNALS)
         if args.command == "simulate":
             return _simulate(args)
@@ -352,10 +352,19 @@ def _simulate_held(args, release) -> int:
 
 
 def _study(args) -> int:
+    # Held back while the study starts; a local study then takes them as a stop request
+    # (studies.StopSignals) until its results are written: the runs not done are marked
+    # interrupted, every worker ended, exit 130. A Dask study gets them as before.
+    with _signals_held() as release:
+        return _study_held(args, release)
+
+
+def _study_held(args, release) -> int:
     from laser_station import studies as sweep
     from laser_station.sim import output as results
 
     made = []  # the folders this study made (removed again if it is refused and they are empty)
+    axes = dists = None
     try:
         if args.command == "sweep":
             axes = [sweep.parse_grid(g) for g in args.grid]
@@ -387,15 +396,21 @@ def _study(args) -> int:
         if not args.quiet and sys.stderr.isatty():
             from tqdm import tqdm
             bar = tqdm(total=len(jobs), unit="run", desc=args.command, file=sys.stderr)
-        t0 = time.perf_counter()
-        try:
-            outcomes = sweep.run_study(jobs, workers, args.engine, args.address,
-                                       progress=(lambda done, total: bar.update(1))
-                                       if bar else None)
-        finally:
-            if bar:
-                bar.close()
-        wall_s = time.perf_counter() - t0
+        stop = sweep.StopSignals() if args.engine == "local" else contextlib.nullcontext()
+        if args.engine != "local":
+            release()
+        with stop:
+            t0 = time.perf_counter()
+            try:
+                outcomes = sweep.run_study(jobs, workers, args.engine, args.address,
+                                           progress=(lambda done, total: bar.update(1))
+                                           if bar else None)
+            finally:
+                if bar:
+                    bar.close()
+            wall_s = time.perf_counter() - t0
+            return _study_written(args, sweep, out_dir, keys, runs, outcomes, jobs, workers,
+                                  wall_s, base, axes, dists)
     except BaseException as exc:
         for d in reversed(made):  # a refused study leaves no empty folder behind
             _remove_empty_tree(d)
@@ -403,8 +418,14 @@ def _study(args) -> int:
             raise
         _error(exc)
         return exc.exit_code
+
+
+def _study_written(args, sweep, out_dir, keys, runs, outcomes, jobs, workers, wall_s, base,
+                   axes, dists) -> int:
+    """results.csv, the plots and study.json of a study's outcomes; its exit status."""
     csv_path = sweep.write_results(out_dir / "results.csv", keys, runs, outcomes)
-    failed = [i for i, o in enumerate(outcomes) if o["error"]]
+    stopped = [i for i, o in enumerate(outcomes) if o.get("interrupted")]
+    failed = [i for i, o in enumerate(outcomes) if o["error"] and i not in stopped]
     title = f"{Path(args.scenario).name}" + (f" ({', '.join(args.overrides)})"
                                              if args.overrides else "")
     extra = {}
@@ -418,7 +439,7 @@ def _study(args) -> int:
         extra.update(vary={d.key: [d.kind, *d.params] for d in dists}, samples=args.samples,
                      seed=args.seed, percentiles=rows)
     study = {"command": args.command, "scenario": str(args.scenario), "set": args.overrides,
-             **extra, "runs": len(jobs), "failed": len(failed),
+             **extra, "runs": len(jobs), "failed": len(failed), "interrupted": len(stopped),
              "engine": args.engine, "workers": workers if args.engine == "local" else None,
              "graph": args.graph, "wall_time_s": wall_s, "base_scenario": base}
     (out_dir / "study.json").write_text(json.dumps(study, indent=2) + "\n")
@@ -431,6 +452,11 @@ def _study(args) -> int:
         for i in failed[:5]:
             print(f"  run {i} ({', '.join(sweep.overrides_of(runs[i]))}): "
                   f"{outcomes[i]['error']}", file=sys.stderr)
+    if stopped:  # the last line: the study did not end by itself
+        print(f"laser-station: interrupted: {len(jobs) - len(stopped)} of {len(jobs)} runs "
+              f"done ({csv_path}: the others' error is '{sweep.INTERRUPTED}')",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
     return EXIT_FAILED if failed else EXIT_OK
 
 

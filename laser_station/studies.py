@@ -27,6 +27,9 @@ import math
 import os
 from pathlib import Path
 import re
+import signal
+import sys
+import time
 
 import numpy as np
 
@@ -46,6 +49,13 @@ PLOT_FIGURES = (("deorbit_time_h", "de-orbit time (h)"), ("engagements", "engage
                 ("delta_v_laser_m_s", "laser delta-v (m/s)"),
                 ("final_perigee_altitude_km", "final perigee altitude (km)"))
 MAX_RUNS = 100_000
+#: The signals that stop a study (Ctrl-C, ``kill``, a closed terminal), as they stop a run.
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+#: The ``error`` of a run a stop signal cut short or never started.
+INTERRUPTED = "interrupted"
+#: Seconds a pool's workers get to end their runs after a stop (their warm graphs stop their
+#: nodes: up to 10 s each), then again to exit; what is left then is killed.
+STOP_GRACE_S = 30.0
 
 
 class StudyError(ValueError):
@@ -232,9 +242,83 @@ def _close_all_warm_graphs() -> None:
         _warm.pop(key).close()
 
 
+#: The stop signals this process has had since :class:`StopSignals` (or a pool worker's
+#: start) caught them; the study's runs and pool check it between their steps.
+_stop_requests: list = []
+_catching = {"on": False}  # inside StopSignals
+
+
+def _on_stop_signal(signum, frame) -> None:
+    _stop_requests.append(signum)  # only noted: the runs stop where they check it
+
+
+def stop_requested() -> bool:
+    """A stop signal came (since :class:`StopSignals` or the worker's start)."""
+    return bool(_stop_requests)
+
+
+class StopSignals:
+    """SIGINT, SIGTERM and SIGHUP caught as a request to stop the study (as ``run`` takes
+    them: ``orchestrator._catch_stop_signals``), from ``__enter__`` until the results are
+    written (``__exit__``): a run in this process stops at its next check (the engine's
+    every 500 steps, a graph run's orchestrator at once), a pool's workers are told, the
+    runs not done are marked :data:`INTERRUPTED`; a second signal is only noted. Main thread
+    only (elsewhere nothing is caught). The signals are let through on entering (a command
+    line that held them back while it started gets one that came meanwhile now)."""
+
+    def __enter__(self):
+        import threading
+        self.old = {}
+        if threading.current_thread() is threading.main_thread():
+            del _stop_requests[:]
+            _catching["on"] = True
+            for sig in STOP_SIGNALS:
+                self.old[sig] = signal.signal(sig, _on_stop_signal)
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
+        return self
+
+    @property
+    def requested(self) -> bool:
+        return stop_requested()
+
+    def __exit__(self, *exc):
+        for sig, handler in self.old.items():
+            signal.signal(sig, handler)
+        if self.old:
+            _catching["on"] = False
+            del _stop_requests[:]
+
+
+def _interrupted() -> dict:
+    return {"summary": None, "error": INTERRUPTED, "interrupted": True}
+
+
+def _check_stop(*_) -> None:
+    """The engine's progress callback: a stop request ends the run there (the engine takes
+    the KeyboardInterrupt as its own Ctrl-C: an interrupted result)."""
+    if _stop_requests:
+        raise KeyboardInterrupt
+
+
+def _run_guarded(job: dict) -> dict:
+    """:func:`run_one`, or :func:`_interrupted` for a run a stop request came before or
+    during (its figures are not the run's; later runs of this process do not start)."""
+    if _stop_requests:
+        return _interrupted()
+    try:
+        out = run_one(job)
+    except KeyboardInterrupt:  # the engine's check before its try (building the roles)
+        out = _interrupted()
+    if out.get("interrupted") or _stop_requests:
+        _stop_requests.append("run")  # a graph run's orchestrator caught the signal itself
+        return _interrupted()
+    return out
+
+
 def run_one(job: dict) -> dict:
     """One run of a study (a picklable function for pools and clusters): ``job`` as
-    :func:`jobs_of` makes it. Returns {"summary": dict or None, "error": str or None}.
+    :func:`jobs_of` makes it. Returns {"summary": dict or None, "error": str or None}, and
+    ``"interrupted": True`` for a run a stop signal ended.
 
     A graph run without ``replace`` runs on :func:`warm_graph`."""
     from laser_station.sim import engine
@@ -248,11 +332,16 @@ def run_one(job: dict) -> dict:
                                        graph=None if job.get("replace") else warm_graph())
             except orchestrator.RunError as exc:  # a folder of an earlier study, say
                 return {"summary": None, "error": str(exc)}
+            if res.exit_code == orchestrator.EXIT_INTERRUPTED:
+                return _interrupted()
             if res.exit_code != 0 or res.result is None:
                 return {"summary": None, "error": res.error or f"exit {res.exit_code}"}
             summary = res.result.summary()
         else:
-            summary = engine.simulate(s, record=False).summary()
+            result = engine.simulate(s, record=False, progress=_check_stop)
+            if result.interrupted:
+                return _interrupted()
+            summary = result.summary()
     except (ScenarioError, engine.StepError) as exc:
         return {"summary": None, "error": str(exc)}
     return {"summary": summary, "error": None}
@@ -282,6 +371,11 @@ def run_study(jobs: list[dict], workers: int = 1, engine: str = "local",
     ``distributed.LocalCluster`` of ``workers`` processes started for the study and stopped
     after it).
 
+    Inside :class:`StopSignals` (``local``), a stop signal ends the study: the run under way
+    stops, no other starts, and each run not done has the outcome ``{"error":
+    INTERRUPTED, "interrupted": True}``; a pool's workers are all ended before this returns
+    (killed after :data:`STOP_GRACE_S` if need be).
+
     Raises
     ------
     StudyError
@@ -290,6 +384,8 @@ def run_study(jobs: list[dict], workers: int = 1, engine: str = "local",
     total = len(jobs)
     out = [None] * total
     done = 0
+    if not _catching["on"]:
+        del _stop_requests[:]  # an earlier study's (its interrupted run noted one)
     if engine == "dask":
         client = connect_dask(address, workers)
         try:
@@ -310,13 +406,16 @@ def run_study(jobs: list[dict], workers: int = 1, engine: str = "local",
     if workers <= 1 or total <= 1:
         try:
             for i, job in enumerate(jobs):
-                out[i] = run_one(job)
+                out[i] = _run_guarded(job)
+                if _stop_requests:
+                    break
                 if progress:
                     progress(i + 1, total)
         finally:
             close_warm_graph()
-        return out
+        return [o or _interrupted() for o in out]
     import concurrent.futures as cf
+    from concurrent.futures.process import BrokenProcessPool
     import multiprocessing
     # Forked workers inherit the loaded modules and compiled kernels (a spawned one would
     # import and load them again: about a second each).
@@ -325,19 +424,80 @@ def run_study(jobs: list[dict], workers: int = 1, engine: str = "local",
     # run, while the chunks stay small enough to balance the workers and move the bar.
     size = max(1, math.ceil(total / (8 * workers)))
     chunks = [list(range(k, min(k + size, total))) for k in range(0, total, size)]
-    with cf.ProcessPoolExecutor(max_workers=min(workers, len(chunks)), mp_context=ctx) as pool:
+    pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(chunks)), mp_context=ctx,
+                                  initializer=_worker_start, initargs=(os.getpid(),))
+    procs, pending = [], ()
+    try:
         futures = {pool.submit(_run_chunk, [jobs[i] for i in c]): c for c in chunks}
-        for fut in cf.as_completed(futures):
-            for i, o in zip(futures[fut], fut.result()):
-                out[i] = o
-                done += 1
-                if progress:
-                    progress(done, total)
-    return out
+        procs = list((pool._processes or {}).values())  # forked at once (fork context)
+        pending = set(futures)
+
+        def take(finished):
+            nonlocal done
+            for fut in finished:
+                try:
+                    outcomes = fut.result()
+                except (cf.CancelledError, BrokenProcessPool):
+                    if not _stop_requests:
+                        raise
+                    continue  # a worker killed at the stop: its runs stay interrupted
+                for i, o in zip(futures[fut], outcomes):
+                    out[i] = o
+                    done += 1
+                    if progress and not o.get("interrupted"):
+                        progress(done, total)
+
+        while pending and not _stop_requests:
+            finished, pending = cf.wait(pending, timeout=0.2, return_when=cf.FIRST_COMPLETED)
+            take(finished)
+        if pending:  # stopping: no chunk starts, the runs under way end at their next check
+            for fut in pending:
+                fut.cancel()
+            _signal_all(procs, signal.SIGTERM)  # a `kill` reached this process alone
+            finished, _ = cf.wait(pending, timeout=STOP_GRACE_S)
+            take(f for f in finished if not f.cancelled())
+        pending = ()
+    finally:
+        if pending:  # an exception (a KeyboardInterrupt outside StopSignals): the workers too
+            _signal_all(procs, signal.SIGTERM)
+        pool.shutdown(wait=False, cancel_futures=True)
+        # Every worker ends here (its warm graph's nodes stopped by its exit), or is killed.
+        deadline = time.monotonic() + STOP_GRACE_S
+        for p in procs:
+            p.join(max(0.0, deadline - time.monotonic()))
+            if p.is_alive():
+                p.kill()
+                p.join(5.0)
+        pool.shutdown(wait=True)
+    return [o or _interrupted() for o in out]
+
+
+def _signal_all(procs, sig) -> None:
+    for p in procs:
+        if p.is_alive():
+            try:
+                os.kill(p.pid, sig)
+            except ProcessLookupError:
+                pass
+
+
+def _worker_start(parent_pid: int) -> None:
+    """A pool worker: the stop signals noted (:func:`_run_guarded` ends its chunk), and
+    SIGTERM from Linux when its parent is gone (a SIGKILLed study left its workers
+    computing)."""
+    del _stop_requests[:]
+    for sig in STOP_SIGNALS:
+        signal.signal(sig, _on_stop_signal)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
+    if sys.platform.startswith("linux"):
+        import ctypes
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    if os.getppid() != parent_pid:  # gone before the death signal was set
+        _stop_requests.append(signal.SIGTERM)
 
 
 def _run_chunk(jobs: list[dict]) -> list[dict]:
-    return [run_one(job) for job in jobs]
+    return [_run_guarded(job) for job in jobs]
 
 
 def connect_dask(address: str | None, workers: int | None = None):

@@ -8,11 +8,15 @@ the number of workers; a Dask cluster of two workers gives the local table.
 
 import csv
 import math
+import os
 from pathlib import Path
+import signal
 import subprocess
 import sys
+import time
 
 import numpy as np
+import procs  # test/procs.py
 import pytest
 
 from laser_station import studies as sweep
@@ -226,3 +230,50 @@ def test_dask_cluster_of_two_workers_equals_the_local_run():
         remote = sweep.run_study(jobs, engine="dask", address=cluster.scheduler_address)
     for a, b in zip(local, remote):
         assert sweep.figures_of(a["summary"]) == sweep.figures_of(b["summary"])
+
+
+@pytest.mark.slow  # a study of slow runs stopped: 10-30 s
+@pytest.mark.parametrize("sig, group", [(signal.SIGINT, True), (signal.SIGTERM, False)],
+                         ids=["ctrl-c", "sigterm"])
+def test_a_stop_signal_stops_the_whole_study(tmp_path, sig, group):
+    """Ctrl-C (to the terminal's process group: the study and its workers) or SIGTERM (to
+    the study alone), and a second one 0.3 s later, after the first row: exit 130, the row
+    done in results.csv, the others 'interrupted', no worker left (issue 19: SIGTERM killed
+    the study and its two workers computed on for over 120 s; Ctrl-C took 18-30 s)."""
+    out = tmp_path / "s"
+    # Run 0 is short (an hour of 1 s steps: 0.1-0.4 s); the others step 4.6 days: about a
+    # minute each.
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "laser_station.cli", "sweep", str(DEFAULT), "--grid",
+         "stop.max_duration_s=3600,400000,400000,400000", "--set", "atmosphere.model=none",
+         "--set", "laser.coupling_N_per_W=2e-6", "--set", "integrator.max_step_s=1",
+         "--workers", "2", "--out", str(out), "--quiet"], cwd=ROOT, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        end = time.monotonic() + 60.0
+        while len(workers := procs.children(proc.pid)) < 2 and time.monotonic() < end:
+            time.sleep(0.1)
+        assert len(workers) == 2, proc.stderr.read() if proc.poll() is not None else ""
+        time.sleep(8.0)  # run 0: well under a second of stepping, on a loaded machine too
+        kill = (lambda s: os.killpg(proc.pid, s)) if group else proc.send_signal
+        kill(sig)
+        t0 = time.monotonic()
+        time.sleep(0.3)
+        kill(sig)
+        _, err = proc.communicate(timeout=90)
+        stop_s = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "interrupted: 1 of 4 runs done" in err, err
+    assert stop_s < 45.0, stop_s
+    rows = read_csv(out / "results.csv")
+    assert [r["error"] for r in rows] == ["", "interrupted", "interrupted", "interrupted"]
+    assert float(rows[0]["final_t_s"]) == pytest.approx(3600.0, abs=1.0)
+    assert rows[1]["final_t_s"] == ""
+    end = time.monotonic() + 5.0
+    while any(procs.running(w) for w in workers) and time.monotonic() < end:
+        time.sleep(0.1)
+    assert not [w for w in workers if procs.running(w)]
