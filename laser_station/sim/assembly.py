@@ -46,6 +46,7 @@ from laser_station.sim.roles import (
     MsisDragModel,
     Propagator,
     PulsedLaserController,
+    PulsedLimits,
     StepPolicy,
     Tracker,
 )
@@ -337,14 +338,20 @@ def make_propagator(s: Scenario, models: list | None = None) -> Propagator:
     """The propagator role (time master) with its step policy over every station."""
     models = models or station_models(s)
     it = s.integrator
-    timers = []
-    for view in s.station_views():
+    timers, pulsed = [], []
+    for view, model in zip(s.station_views(), models):
         pol = engagement_policy(view)
         timers.append((round(pol.max_engagement_s * NS_PER_S),
                        round(pol.engagement_gap_s * NS_PER_S), pol.max_engagements_per_pass))
+        # A pulsed laser's threshold and thermal limit: events of the step policy, from the
+        # same objects as its controller's (make_laser).
+        pulsed.append(PulsedLimits(pulsed_laser(view), np.asarray(site(view).up_ecef, float),
+                                   earth_rotation(view), model, target_heat(view),
+                                   view.integrator.fine_step_s)
+                      if view.laser.model == "pulsed" else None)
     policy = StepPolicy(models, round(it.step_s * NS_PER_S), round(it.fine_step_s * NS_PER_S),
                         policy=it.policy, max_ns=round(it.max_step_s * NS_PER_S),
-                        drag_rtol=it.drag_rtol, timers=timers)
+                        drag_rtol=it.drag_rtol, timers=timers, pulsed=pulsed)
     # The hold of the events policy: each station's geometry with the target's G / m as gain.
     gains = [area_matrix_m2(view) / s.debris.mass_kg for view in s.station_views()]
     hold = fast.StationNetwork(tuple(dataclasses.replace(m, laser_gain_m_s2=g)

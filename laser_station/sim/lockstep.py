@@ -279,6 +279,7 @@ class TimeMaster:
         # found them: the next step starts from the same numbers
         self._v_end, self._seen = None, None
         self._coast = None  # the compiled steps' arrays (events policy)
+        self._beams = None  # the current step's beams (pulsed lasers; events policy)
         pol = propagator.step_policy
         if COMPILED_COAST and pol.policy != "fixed" and propagator.hold_network is not None:
             n = len(pol.models)
@@ -407,17 +408,25 @@ class TimeMaster:
     def _values(self, t_s: float, y: np.ndarray, seen, looks=None, hp_m=None):
         """The event functions whose sign change a step must land on: per station elevation -
         epsilon (rad), the range rate (m/s) of the stations in ``seen`` (those above epsilon
-        at the step's start: culmination matters to a laser only there), and the perigee
-        altitude above the target (m, before it is reached). Returns (values, looks, perigee
-        altitude m) at (t_s, y)."""
+        at the step's start: culmination matters to a laser only there), for those of them
+        with a pulsed laser its two limits (``roles.PulsedLimits``: the fluence above the
+        ablation threshold, J/m^2, and with the step's beams the thermal margin, K), and the
+        perigee altitude above the target (m, before it is reached). Returns (values, looks,
+        perigee altitude m) at (t_s, y), a time within the current step."""
         prop = self.propagator
-        looks = looks if looks is not None else prop.step_policy.looks(t_s, y)
+        pol = prop.step_policy
+        looks = looks if looks is not None else pol.looks(t_s, y)
         hp_m = hp_m if hp_m is not None else prop.perigee_altitude_m(y)
+        pulsed = pol.pulsed or [None] * len(pol.models)
+        beams = self._beams or [None] * len(pol.models)
         out = []
-        for j, (model, (el, _, rr, _)) in enumerate(zip(prop.step_policy.models, looks)):
+        for j, (model, (el, _, rr, _)) in enumerate(zip(pol.models, looks)):
             out.append(el - model.min_elevation_rad)
             if seen[j]:
                 out.append(rr)
+                if pulsed[j] is not None:
+                    # dt as the controller advances its heat: the difference of float times
+                    out.extend(pulsed[j].margins(t_s, y, beams[j], t_s - self.t_s))
         if not self.ledger.reached:
             out.append(hp_m - self.ledger.target_altitude_m)
         return out, looks, hp_m
@@ -425,7 +434,9 @@ class TimeMaster:
     def _event_step(self, laser_f, other, beams):
         """(dt_ns, state at its end, the end's values/looks/perigee, the laser hold's parts) of
         the ``events`` policy (``roles.StepPolicy``)."""
-        if self._coast is not None and not any(f[0] or f[1] or f[2] for f in laser_f):
+        self._beams = beams
+        if (self._coast is not None and not any(f[0] or f[1] or f[2] for f in laser_f)
+                and not self._pulsed_in_view()):
             return self._coast_step(other)
         prop, pol = self.propagator, self.propagator.step_policy
         t_ns, t_s, y = self.t_ns, self.t_s, self.y
@@ -477,6 +488,15 @@ class TimeMaster:
         seen, v0 = self._start_values()
         end = self._values((t_ns + cap) / NS_PER_S, y1, seen)
         return self._landed(t_s, t_ns, y, hold, parts, seen, v0, cap, y1, end)
+
+    def _pulsed_in_view(self) -> bool:
+        """A station with a pulsed laser sees the debris: its limits are events
+        (:meth:`_values`), which the compiled coast steps do not evaluate."""
+        pol = self.propagator.step_policy
+        if not pol.pulsed:
+            return False
+        return any(p is not None and look[0] >= m.min_elevation_rad
+                   for p, m, look in zip(pol.pulsed, pol.models, self._looks))
 
     def _timer_cap(self, cap: int, firing) -> int:
         """``cap`` (ns) shortened to the first policy timer of any station (its engagement's

@@ -15,6 +15,7 @@ Lockstep at step k (time ``t_k``, state ``y_k``):
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 import math
 from typing import NamedTuple
@@ -142,6 +143,85 @@ class Beam(NamedTuple):
     temperature_K: float
 
 
+def los_elevation_rad(rotation: EarthRotation, up_ecef: np.ndarray, t_s: float,
+                      los_eci_m: np.ndarray) -> float:
+    """Elevation (rad) of the line of sight ``los_eci_m`` (3,) eci above the geodetic horizon
+    of the station whose geodetic up is ``up_ecef`` (3,), at ``t_s`` (s): asin(u_eci . k)."""
+    th = float(rotation.angle_rad(t_s))
+    c, s = math.cos(th), math.sin(th)
+    ux, uy, uz = float(up_ecef[0]), float(up_ecef[1]), float(up_ecef[2])
+    x, y, z = float(los_eci_m[0]), float(los_eci_m[1]), float(los_eci_m[2])
+    sin_el = ((c * ux - s * uy) * x + (s * ux + c * uy) * y + uz * z) / math.sqrt(
+        x * x + y * y + z * z)
+    return math.asin(max(-1.0, min(1.0, sin_el)))
+
+
+@dataclass
+class PulsedLimits:
+    """The ``events`` policy's event functions of a pulsed laser's two hardware limits.
+
+    A pulsed laser fires only where its pulse's fluence on the target reaches the ablation
+    threshold (below it Cm = 0 and there is no force), and only while one more fine step of
+    its heating cannot take the target to its melting point (``TargetHeat.allows``), see
+    :class:`PulsedLaserController`. Both change within a step (the fluence with the range and
+    the elevation, the temperature with the held heating), so the time master lands a step on
+    their crossings as on epsilon and culmination (issue 19: a coast step from a 5 deg rise
+    to culmination jumped over the whole window above the threshold).
+
+    :meth:`margins` is the controller's own arithmetic for a step starting at the located
+    time (the tracker's ``fast.line_of_sight``, its norm, :func:`los_elevation_rad`,
+    ``PulsedLaser.at``; the heat advanced from the step's start by the same float difference
+    of times with the held power), so that the signs are exactly the controller's answers
+    at a located step's end.
+
+    Attributes
+    ----------
+    laser : PulsedLaser
+    up_ecef : (3,) ndarray
+        The station's geodetic up.
+    rotation : EarthRotation
+    model : fast.ForceModel
+        The station's model (its site), as its tracker's.
+    heat : TargetHeat
+        The target's thermal model (copied, never advanced itself).
+    fine_step_s : float, s
+        The controller's ``fine_step_s`` (the duration ``TargetHeat.allows`` is asked for).
+    """
+
+    laser: PulsedLaser
+    up_ecef: np.ndarray
+    rotation: EarthRotation
+    model: fast.ForceModel
+    heat: TargetHeat
+    fine_step_s: float
+
+    def margins(self, t_s: float, y: np.ndarray, beam=None, dt_s: float = 0.0) -> list:
+        """[fluence - threshold (J/m^2)] at (t_s, y (6,)), and with ``beam`` (the station's
+        :class:`Beam` of the step, which started ``dt_s`` before, as the float difference
+        ``t_s - t_start_s``) the heat margin ``limit - (T + max(dT/dt, 0) fine_step_s)`` (K)
+        there. Each is >= 0 exactly where the controller's test passes (Cm > 0; ``allows``)."""
+        los = fast.line_of_sight(t_s, y, self.model)[0:3]
+        z = float(np.linalg.norm(los))
+        el = los_elevation_rad(self.rotation, self.up_ecef, t_s, los)
+        if el < self.model.min_elevation_rad:
+            # Not visible, no fire: a step that sets lands on epsilon (and the air mass of
+            # Kasten & Young holds above the horizon only).
+            return [-1.0] if beam is None else [-1.0, -1.0]
+        fig = self.laser.at(z, el)
+        fluence = fig.fluence_J_m2 - self.laser.regime.threshold_fluence_J_m2
+        if fluence >= 0.0 and not fig.coupling_N_s_J > 0.0:
+            fluence = -5e-324  # at the threshold itself Cm = 0: no force
+        if beam is None:
+            return [fluence]
+        heat = copy.copy(self.heat)
+        heat.temperature_K = beam.temperature_K
+        t_K = heat.advance(dt_s, beam.heating_power_W)
+        power_W = self.laser.heating_power_W(fig)
+        margin_K = heat.limit_temperature_K - (
+            t_K + max(heat.rate_K_s(t_K, power_W), 0.0) * self.fine_step_s)
+        return [fluence, margin_K if margin_K > 0.0 else min(margin_K, -5e-324)]
+
+
 @dataclass
 class PulsedLaserController:
     """The pulsed laser (``laser.model: pulsed``): the force from the hardware and the geometry.
@@ -185,13 +265,7 @@ class PulsedLaserController:
 
     def elevation_rad(self, t_s: float, los_eci_m: np.ndarray) -> float:
         """Elevation of the line of sight above the station's geodetic horizon (rad)."""
-        th = float(self.rotation.angle_rad(t_s))
-        c, s = math.cos(th), math.sin(th)
-        ux, uy, uz = float(self.up_ecef[0]), float(self.up_ecef[1]), float(self.up_ecef[2])
-        x, y, z = float(los_eci_m[0]), float(los_eci_m[1]), float(los_eci_m[2])
-        sin_el = ((c * ux - s * uy) * x + (s * ux + c * uy) * y + uz * z) / math.sqrt(
-            x * x + y * y + z * z)
-        return math.asin(max(-1.0, min(1.0, sin_el)))
+        return los_elevation_rad(self.rotation, self.up_ecef, t_s, los_eci_m)
 
     def command(self, track: Track, perigee_reached: bool = False) -> tuple[np.ndarray, bool]:
         """Laser force (N, eci) over the step that starts at ``track.t_s`` and the firing flag;
@@ -301,7 +375,8 @@ class StepPolicy:
     (the line of sight cannot turn faster than that).
 
     ``events``: the time master places a step on every event that changes what a node does
-    (``TimeMaster``: epsilon crossings, culminations, policy timers, the perigee target) and
+    (``TimeMaster``: epsilon crossings, culminations, a pulsed laser's threshold and thermal
+    limit, policy timers, the perigee target) and
     otherwise lets the step grow, up to ``max_ns``, as far as the held forces stay accurate
     (``drag_rtol``) and no station can reach its epsilon (:meth:`reach_ns`).
 
@@ -324,6 +399,8 @@ class StepPolicy:
         1 s: a pass above epsilon for less than that inside one step can be missed).
     timers : list of (int, int, int)
         ``events``: per station (max engagement ns, engagement gap ns, engagements per pass).
+    pulsed : list of (PulsedLimits or None)
+        ``events``: per station, a pulsed laser's limits as events (None: intensity model).
     """
 
     models: list
@@ -334,6 +411,7 @@ class StepPolicy:
     drag_rtol: float = 1.0e-3
     min_ns: int = 1_000_000_000
     timers: list = None
+    pulsed: list = None
     _reach_args: tuple = field(default=None, init=False, repr=False, compare=False)
 
     def looks(self, t_s: float, y: np.ndarray) -> list[tuple]:

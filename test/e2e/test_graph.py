@@ -291,6 +291,29 @@ def test_nrlmsis_run_equals_simulate(tmp_path):
     assert sim.deorbit_time_s != pytest.approx(table.deorbit_time_s, rel=1e-6)  # another air
 
 
+@pytest.mark.parametrize("limit", ["threshold", "thermal"])
+def test_pulsed_limits_located_in_the_graph_equal_simulate(tmp_path, limit):
+    """Issue 19: the pulsed laser's threshold (a 5 deg mask: the engagement starts where the
+    fluence reaches it) and its thermal limit (a 10 g target: it ends the engagement) are
+    events of the time master the graph shares: the same figures and temperatures."""
+    sets = ["laser.model=pulsed", "laser.min_elevation_deg=5", "stop.max_duration_s=3000"]
+    if limit == "thermal":
+        sets += ["debris.mass_kg=0.01", "debris.radius_m=0.01", "orbit.altitude_km=400",
+                 "laser.repetition_rate_Hz=200", "laser.max_engagement_s=600"]
+    s = load_scenario(DEFAULT, sets)
+    res = orchestrator.run(s, tmp_path / limit, record=False)
+    assert res.exit_code == 0, res.error
+    sim = engine.simulate(s, record=False)
+    run = res.result
+    assert not sim.deorbited and not run.deorbited  # assert_same_figures takes a de-orbit
+    assert run.engagement_intervals_s == sim.engagement_intervals_s  # integer ns
+    assert run.engagements == sim.engagements == 1
+    assert run.passes == sim.passes and run.sim_steps == sim.sim_steps
+    for key in ("delta_v_laser_m_s", "final_perigee_altitude_km", "laser_on_time_s",
+                "peak_temperature_K"):
+        assert same(getattr(run, key), getattr(sim, key)), key
+
+
 def test_pulsed_laser_with_nrlmsis_run_equals_simulate(tmp_path):
     """laser.model pulsed and atmosphere.model nrlmsis in the graph: the figures (1e-9), the
     target's peak temperature, and the recorded beam series (fluence, spot, Cm, heating,

@@ -23,6 +23,9 @@ CASES = {
     "thesis baseline": (DEFAULT, []),
     "no J2, 5 dyne/W": (DEFAULT, ["gravity.j2=false", "laser.coupling_N_per_W=5e-5"]),
     "network": (NETWORK, []),
+    # issue 19: the pulsed limits are events; steps with the pulsed laser in view are Python's
+    "pulsed, 5 deg": (DEFAULT, ["laser.model=pulsed", "laser.min_elevation_deg=5",
+                                "stop.max_duration_s=3000"]),
     "nrlmsis, 2 days at 400 km": (DEFAULT, [
         "atmosphere.model=nrlmsis", "atmosphere.f107_sfu=150", "atmosphere.f107a_sfu=150",
         "atmosphere.ap=15", "orbit.altitude_km=400", "stop.max_duration_s=172800"]),
