@@ -191,10 +191,14 @@ class Atmosphere:
                     "engine and graph; simulate --reference and passes: its daily global mean "
                     "on the epoch day, tabulated); none: no drag",
                     choices=("table", "exponential", "nrlmsis", "none"))
-    f107_sfu: float = _p(None, "sfu", "nrlmsis: daily F10.7 solar flux (previous day)", lo=0.0,
-                         lo_open=True, hi=1000.0, nullable=True, kind="float")
-    f107a_sfu: float = _p(None, "sfu", "nrlmsis: 81-day average F10.7", lo=0.0, lo_open=True,
-                          hi=1000.0, nullable=True, kind="float")
+    # NRLMSIS's domain: outside these its daily global mean density stops decreasing with
+    # height between 90 and 140 km at some Ap and season (no exponential band fits; f107 1000
+    # or 1e-9, or f107a 320 with f107 60, do); the Sun's flux has not left 60-400 sfu daily
+    # or passed 300 sfu as an 81-day mean since 1947.
+    f107_sfu: float = _p(None, "sfu", "nrlmsis: daily F10.7 solar flux (previous day)",
+                         lo=60.0, hi=400.0, nullable=True, kind="float")
+    f107a_sfu: float = _p(None, "sfu", "nrlmsis: 81-day average F10.7", lo=60.0, hi=300.0,
+                          nullable=True, kind="float")
     ap: float = _p(None, "", "nrlmsis: daily geomagnetic Ap index", lo=0.0, hi=400.0,
                    nullable=True, kind="float")
     space_weather_file: str = _p(None, "", "nrlmsis: a CelesTrak SW-All.csv file giving F10.7 "
@@ -336,6 +340,8 @@ class Scenario:
 
 
 SECTIONS = {f.name: f.default_factory for f in fields(Scenario) if f.name != "stations"}
+#: Each dotted key's schema entry (unit, bounds, kind, description).
+_METADATA = {f"{s}.{f.name}": f.metadata for s, cls in SECTIONS.items() for f in fields(cls)}
 
 # A ROS name token (design.ros2.docs "Topic and Service name mapping"): letters, digits and
 # underscores, not starting with a digit, no double underscore.
@@ -369,11 +375,20 @@ class StationSpec:
         return d
 
 
+#: The most stations a network may have: the engine's kernels hold one bit per station in a
+#: 64-bit event mask (``laser_station.physics.fast.model``; not imported here, it loads numba).
+MAX_STATIONS = 63
+
+
 def _parse_stations(value: Any) -> tuple:
     """The ``stations:`` list as StationSpecs, or a one-line ScenarioError."""
     if not isinstance(value, (list, tuple)) or not value:
         raise ScenarioError(f"stations = {_short(value)}; expected a non-empty list of "
                             "stations (name, latitude_deg, longitude_deg, altitude_m)")
+    if len(value) > MAX_STATIONS:
+        raise ScenarioError(f"stations = a list of {len(value)}; expected at most "
+                            f"{MAX_STATIONS} stations (the engine's event masks hold one bit "
+                            "per station)")
     station_keys = {f.name: f.metadata for f in fields(Station)}
     laser_keys = {f.name: f.metadata for f in fields(Laser)}
     specs, seen = [], set()
@@ -536,11 +551,22 @@ def _check(key: str, value: Any, m: dict) -> Any:
         return value
     if kind == "vector3":
         if (not isinstance(value, (list, tuple)) or len(value) != 3
-                or not all(isinstance(x, (int, float)) and not isinstance(x, bool)
-                           and math.isfinite(x) for x in value)
-                or not any(x != 0 for x in value)):
+                or not all(isinstance(x, (int, float, str)) and not isinstance(x, bool)
+                           and not (isinstance(x, str) and len(x) > 100) for x in value)):
             fail()
-        return [float(x) for x in value]
+        try:  # a string: YAML 1.1 reads 1e-3 (no point) as one, as in a number key
+            vector = [float(x) for x in value]
+        except (ValueError, OverflowError):  # no number; an integer of hundreds of digits
+            fail()
+        if not all(math.isfinite(x) for x in vector) or not any(vector):
+            fail()
+        # Normalised as v / |v|: |v| must neither underflow to 0 nor overflow to inf.
+        norm = math.hypot(*vector)
+        if not 1e-150 < norm < 1e150:
+            raise ScenarioError(f"{key} = {_short(value, 80)}; expected {_allowed(m)}, with a "
+                                "length between 1e-150 and 1e150 (it gives a direction only: "
+                                "write it as, e.g., [1, 0, 0])")
+        return vector
     if isinstance(value, str):
         # YAML 1.1 reads 5.0e5 (no exponent sign) as a string: accept numbers written so.
         if len(value) > 100:  # no number is written with more digits than that
@@ -701,6 +727,14 @@ def load_scenario(source: str | Path | dict | None = None,
         for text in overrides or []:
             key, value = parse_override(text)
             flat[key] = value
+    for key in _BLANK_IS_NOT_NULL:
+        value = flat.get(key)
+        if isinstance(value, str) and not value.strip():
+            # A ROS parameter file writes null text as "" (build_scenario reads it back so);
+            # written by a person it is a file or line left out by mistake, not null.
+            raise ScenarioError(f"{key} = {value!r}; expected "
+                                f"{_allowed(_METADATA[key]).replace(' or null', '')}, or "
+                                "null (not an empty string)")
     return build_scenario(flat)
 
 
@@ -747,6 +781,9 @@ def build_scenario(flat: dict[str, Any]) -> Scenario:
     return _space_weather(scenario)
 
 
+# Text keys whose null a ROS parameter file writes as "", refused so in a scenario or --set.
+_BLANK_IS_NOT_NULL = ("orbit.tle_line1", "orbit.tle_line2", "orbit.omm_file",
+                      "atmosphere.space_weather_file")
 # Paths read relative to the scenario file's folder.
 _FILE_KEYS = (("orbit", "omm_file"), ("atmosphere", "space_weather_file"))
 _ELEMENT_KEYS = ("altitude_km", "semi_major_axis_km", "eccentricity", "inclination_deg",
@@ -812,9 +849,16 @@ def _catalog_orbit(s: Scenario, given: set[str]) -> tuple[Scenario, float]:
     except catalog.ElementSetError as exc:
         raise ScenarioError(f"orbit.epoch_utc = {_short(epoch)}; {cut_text(str(exc))}") from None
     rp_m, _ = perigee_apogee_radius_m(y0[:3], y0[3:])
+    hp_km = (float(rp_m) - 6378.137e3) / 1e3
+    hi_km = _METADATA["orbit.altitude_km"]["hi"]
+    if not hp_km <= hi_km:  # a mean motion of hundredths of a revolution a day
+        key = "orbit.tle_line2" if tle else "orbit.omm_file"
+        raise ScenarioError(f"{key} = {_short(s.get(key))}; the start's perigee altitude is "
+                            f"{hp_km:,.0f} km, expected at most {hi_km:g} km (as "
+                            "orbit.altitude_km): check the mean motion")
     orbit = replace(o, epoch_utc=epoch, **{k: None for k in _ELEMENT_KEYS},
                     **({} if tle else {"omm_file": omm_file}))
-    return replace(s, orbit=orbit), (float(rp_m) - 6378.137e3) / 1e3
+    return replace(s, orbit=orbit), hp_km
 
 
 def _cross_checks(s: Scenario, given: set[str], hp_km: float | None = None) -> None:
@@ -875,12 +919,35 @@ def _cross_checks(s: Scenario, given: set[str], hp_km: float | None = None) -> N
                                 "atmosphere.model nrlmsis (give atmosphere.f107_sfu, "
                                 "f107a_sfu and ap: the run's solar and geomagnetic activity, "
                                 "or atmosphere.space_weather_file)")
+    if la.model == "pulsed" or any(st.laser.get("model") == "pulsed" for st in s.stations):
+        check_pulsed_target(s)
     if s.integrator.fine_step_s > s.integrator.step_s:
         raise ScenarioError(f"integrator.fine_step_s = {s.integrator.fine_step_s!r}; expected "
                             f"<= integrator.step_s = {s.integrator.step_s!r} s")
 
 
 _ACTIVITY_KEYS = ("f107_sfu", "f107a_sfu", "ap")
+
+#: The pulsed laser model's target: its mean projected area at most this (physics.beam's
+#: target_area_m2; its surface, four times that for a convex body by Cauchy's formula, is
+#: then within physics.ablation's radiating_area_m2 <= 1e4 m^2).
+PULSED_MAX_PROJECTED_m2 = 1.0e3
+_SIZE_KEYS = {"sphere": "debris.radius_m", "cube": "debris.side_m",
+              "plate": "debris.plate_area_m2"}
+
+
+def check_pulsed_target(s: Scenario) -> None:
+    """A one-line ScenarioError if the debris is too large for the pulsed laser model
+    (``laser.model: pulsed`` and ``laser-station budget``), naming its size key."""
+    from laser_station.physics.laser import mean_projected_area_m2
+    d = s.debris
+    projected = mean_projected_area_m2(d.shape, radius_m=d.radius_m, side_m=d.side_m,
+                                       plate_area_m2=d.plate_area_m2)
+    if projected > PULSED_MAX_PROJECTED_m2:
+        key = _SIZE_KEYS[d.shape]
+        raise ScenarioError(f"{key} = {s.get(key)!r}; expected a target the pulsed laser model "
+                            f"covers, at most {PULSED_MAX_PROJECTED_m2:g} m^2 mean projected "
+                            f"area (this {d.shape}: {projected:.4g} m^2)")
 
 
 def _space_weather(s: Scenario) -> Scenario:
@@ -899,11 +966,19 @@ def _space_weather(s: Scenario) -> Scenario:
         weather = read_space_weather_csv(path)
     except SpaceWeatherError as exc:
         raise ScenarioError(f"{where}; {exc}") from None
+    jd = julian_date_from_iso(s.orbit.epoch_utc)
     try:
-        weather.check_covers(julian_date_from_iso(s.orbit.epoch_utc), s.stop.max_duration_s)
+        weather.check_covers(jd, s.stop.max_duration_s)
     except SpaceWeatherError as exc:
         raise ScenarioError(f"{where}; {exc}: extend the file or shorten "
                             "stop.max_duration_s") from None
+    # The epoch day's values make the tabulated NRLMSIS: within the keys' bounds, as given.
+    for key, value in zip(_ACTIVITY_KEYS, weather.at_time(jd)):
+        m = _METADATA[f"atmosphere.{key}"]
+        if not m["lo"] <= value <= m["hi"]:
+            raise ScenarioError(f"{where}; its {key} on the epoch day is {value:g}, expected "
+                                f"{_allowed(m).replace(' or null', '')} (as "
+                                f"atmosphere.{key}: NRLMSIS's domain)")
     return replace(s, atmosphere=replace(at, space_weather_file=path))
 
 

@@ -310,7 +310,15 @@ def _check_line(line: str, n: int) -> str:
         if not re.match(r"^\d\d$", _col(line, 19, 20)):
             raise ElementSetError(f"columns 19-20: epoch year {_col(line, 19, 20)!r} is not two "
                                   "digits", 1, "19-20")
-        _check_decimal(line, 1, 21, 32, "epoch day of year", 1.0, 367.0, hi_open=True)
+        yy = int(_col(line, 19, 20))
+        year = 1900 + yy if yy >= 57 else 2000 + yy
+        days = 366 if year % 4 == 0 and (year % 100 != 0 or year % 400 == 0) else 365
+        # Day 1.0 is 1 January 00:00: a day past the year's last would read as next January.
+        day = _check_decimal(line, 1, 21, 32, "epoch day of year")
+        if not 1.0 <= day < days + 1.0:
+            raise ElementSetError(f"columns 21-32: epoch day of year {_col(line, 21, 32)} is "
+                                  f"out of range; expected 1 <= value < {days + 1} ({year} has "
+                                  f"{days} days)", 1, "21-32")
         _check_decimal(line, 1, 34, 43, "first derivative of the mean motion")
         for a, b, what in ((45, 52, "second derivative of the mean motion"),
                            (54, 61, "B* drag term")):
@@ -414,6 +422,9 @@ def _omm_records(text: str) -> list[dict]:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
             raise ElementSetError(f"is not valid JSON (line {exc.lineno}: {exc.msg})") from None
+        except RecursionError:  # arrays in arrays thousands deep: no OMM is nested so
+            raise ElementSetError("is JSON nested too deep to read; expected an OMM object "
+                                  "or a list of them") from None
         records = [data] if isinstance(data, dict) else data
         if not isinstance(records, list) or not all(isinstance(r, dict) for r in records):
             raise ElementSetError("JSON is not an OMM: expected an object of OMM keywords or "
@@ -424,6 +435,9 @@ def _omm_records(text: str) -> list[dict]:
             root = ET.fromstring(text)
         except ET.ParseError as exc:
             raise ElementSetError(f"is not well-formed XML ({exc})") from None
+        except RecursionError:
+            raise ElementSetError("is XML nested too deep to read; expected an OMM with "
+                                  "<segment> elements") from None
         records = []
         for seg in root.iter():
             if _local(seg.tag) == "segment":
@@ -434,18 +448,37 @@ def _omm_records(text: str) -> list[dict]:
                           "Space-Track export it (FORMAT=json or FORMAT=xml)")
 
 
+def _shown(value, limit: int = 40) -> str:
+    """``repr(value)``, cut to ``limit`` characters (a 400-digit number stays one line)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
 def _omm_number(fields: dict, name: str, lo=None, hi=None, hi_open=False) -> float:
     value = fields[name]
+    if isinstance(value, bool):  # JSON true would read as 1
+        raise ElementSetError(f"{name} = {value!r} is not a number", field=name)
     try:
         x = float(value)
     except (TypeError, ValueError):
-        raise ElementSetError(f"{name} = {value!r} is not a number", field=name) from None
+        raise ElementSetError(f"{name} = {_shown(value)} is not a number", field=name) from None
+    except OverflowError:  # an integer of hundreds of digits
+        x = math.inf
     if not math.isfinite(x) or (lo is not None and x < lo) or (
             hi is not None and (x > hi or (hi_open and x == hi))):
-        bound = f"{lo:g} <= value {'<' if hi_open else '<='} {hi:g}"
-        raise ElementSetError(f"{name} = {value!r} is out of range; expected {bound}",
+        bound = ("a finite number" if lo is None else
+                 f"{lo:g} <= value {'<' if hi_open else '<='} {hi:g}")
+        raise ElementSetError(f"{name} = {_shown(value)} is out of range; expected {bound}",
                               field=name)
     return x
+
+
+# The bookkeeping integers, with the range SGP4's record holds (C integers; a catalogue
+# number is at most Alpha-5's Z9999 = 339999).
+_OMM_INTEGERS = {"NORAD_CAT_ID": 339_999, "EPHEMERIS_TYPE": 9, "ELEMENT_SET_NO": 2**31 - 1,
+                 "REV_AT_EPOCH": 2**31 - 1}
+# The first catalogued object (Sputnik 1, 1957-10-04); SGP4 counts days from 1949-12-31.
+_FIRST_EPOCH = datetime(1957, 1, 1)
 
 
 def parse_omm(text: str) -> ElementSet:
@@ -495,9 +528,12 @@ def parse_omm(text: str) -> ElementSet:
                                   "elements)", field=name)
     try:
         epoch = _utc_datetime(str(fields["EPOCH"]))
-    except ValueError:
-        raise ElementSetError(f"EPOCH = {fields['EPOCH']!r} is not an ISO 8601 UTC time",
+    except (ValueError, OverflowError):
+        raise ElementSetError(f"EPOCH = {_shown(fields['EPOCH'])} is not an ISO 8601 UTC time",
                               field="EPOCH") from None
+    if epoch < _FIRST_EPOCH:
+        raise ElementSetError(f"EPOCH = {_shown(fields['EPOCH'])} is out of range; expected "
+                              "1957 or later (no catalogued object is older)", field="EPOCH")
     _omm_number(fields, "MEAN_MOTION", 0.0, 20.0)
     if float(fields["MEAN_MOTION"]) == 0.0:
         raise ElementSetError("MEAN_MOTION = 0; expected a positive value (rev/day)",
@@ -511,12 +547,19 @@ def parse_omm(text: str) -> ElementSet:
     init.update({k: v for k, v in fields.items() if v not in (None, "")})
     for name in ("MEAN_MOTION_DOT", "MEAN_MOTION_DDOT"):
         _omm_number(init, name)
-    for name in ("NORAD_CAT_ID", "EPHEMERIS_TYPE", "ELEMENT_SET_NO", "REV_AT_EPOCH"):
-        try:
-            init[name] = int(str(init[name]).strip())
-        except ValueError:
-            raise ElementSetError(f"{name} = {init[name]!r} is not an integer",
-                                  field=name) from None
+    for name, hi in _OMM_INTEGERS.items():
+        value = init[name]
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)  # 25544.0 or 1e20: a whole number written as a float
+        m = re.fullmatch(r"\s*([+-]?\d+)(\.0*)?\s*", str(value))
+        if isinstance(value, bool) or m is None:
+            raise ElementSetError(f"{name} = {_shown(init[name])} is not an integer; expected "
+                                  f"0 <= value <= {hi}", field=name)
+        digits = m[1].lstrip("+")
+        if len(digits) > 20 or not 0 <= int(digits) <= hi:
+            raise ElementSetError(f"{name} = {_shown(init[name])} is out of range; expected "
+                                  f"0 <= value <= {hi}", field=name)
+        init[name] = int(digits)
     init["OBJECT_ID"] = str(init["OBJECT_ID"])
     init["CLASSIFICATION_TYPE"] = str(init["CLASSIFICATION_TYPE"])
     init["EPOCH"] = epoch.strftime("%Y-%m-%dT%H:%M:%S.%f")  # the form sgp4.omm reads

@@ -226,9 +226,8 @@ def campaign_series(result: SimResult) -> list[dict]:
     dt = np.diff(t, append=t[-1])
     mass_kg = sc["debris"]["mass_kg"]
     out = []
-    for st in station_series(result):
-        one = "stations" not in sc
-        force = np.asarray(cols["laser_force_N" if one else f"laser_force_N@{st['name']}"])
+    for st, sfx in zip(station_series(result), _suffixes(sc)):
+        force = np.asarray(cols[f"laser_force_N{sfx}"])
         out.append({"name": st["name"],
                     "pass_starts_s": t[_rising_edges(st["geometric"] >= st["eps_deg"])],
                     "engagement_starts_s": t[_rising_edges(st["firing"])],
@@ -293,19 +292,17 @@ def _plot_beam(plt, result: SimResult, out_dir: Path) -> Path:
     from laser_station.physics import ablation
     cols, sc = result.timeseries, result.scenario
     t_h, unit_s, t_label = time_axis(cols["t_s"], result)
-    names = [st["name"] for st in sc["stations"]] if "stations" in sc else [""]
     la = sc["laser"]
     regime = ablation.aluminium_regime(la["wavelength_m"], la["pulse_duration_s"])
     melt = ablation.material(sc["debris"]["material"]).melting_temperature_K
     t_s = np.asarray(cols["t_s"])
     fig, axes = plt.subplots(3, 1, figsize=(9, 9), constrained_layout=True)
     shown = 0
-    for name in names:
-        sfx = f"@{name}" if name else ""
+    for site, sfx in zip(_sites(sc), _suffixes(sc)):
         if f"temperature_K{sfx}" not in cols:
             continue
-        label = name or sc["station"]["name"]
-        fire = np.asarray(cols[f"firing{sfx}" if name else "firing"]).astype(bool)
+        label = site["name"]
+        fire = np.asarray(cols[f"firing{sfx}"]).astype(bool)
         phi = np.asarray(cols[f"fluence_J_m2{sfx}"]) / 1e4
         cm = np.asarray(cols[f"coupling_N_per_W{sfx}"]) * 1e6
         # One curve per tracked interval, against the time since its start.
@@ -346,20 +343,27 @@ def _plot_beam(plt, result: SimResult, out_dir: Path) -> Path:
 def station_series(result: SimResult) -> list[dict]:
     """Per station: name, epsilon (deg), geometric and tracked elevation (deg), firing flags."""
     cols, sc = result.timeseries, result.scenario
-    if "stations" not in sc:
-        return [{"name": sc["station"]["name"], "eps_deg": sc["laser"]["min_elevation_deg"],
-                 "geometric": np.asarray(cols["geometric_elevation_deg"]),
-                 "tracked": np.asarray(cols["elevation_deg"]),
-                 "firing": np.asarray(cols["firing"]).astype(bool)}]
     out = []
-    for st in sc["stations"]:
-        name = st["name"]
+    for st, sfx in zip(_sites(sc), _suffixes(sc)):
         eps = st.get("laser", {}).get("min_elevation_deg", sc["laser"]["min_elevation_deg"])
-        out.append({"name": name, "eps_deg": eps,
-                    "geometric": np.asarray(cols[f"geometric_elevation_deg@{name}"]),
-                    "tracked": np.asarray(cols[f"elevation_deg@{name}"]),
-                    "firing": np.asarray(cols[f"firing@{name}"]).astype(bool)})
+        out.append({"name": st["name"], "eps_deg": eps,
+                    "geometric": np.asarray(cols[f"geometric_elevation_deg{sfx}"]),
+                    "tracked": np.asarray(cols[f"elevation_deg{sfx}"]),
+                    "firing": np.asarray(cols[f"firing{sfx}"]).astype(bool)})
     return out
+
+
+def _sites(sc: dict) -> list[dict]:
+    """The scenario dict's stations: its ``stations:`` list, or its one ``station``."""
+    return list(sc["stations"]) if "stations" in sc else [sc["station"]]
+
+
+def _suffixes(sc: dict) -> list[str]:
+    """Each station's time-series column suffix: ``@NAME``, none for a single station (also
+    a ``stations:`` list of one, a network of one), as
+    :class:`~laser_station.sim.result.StepRecorder` names them."""
+    sites = _sites(sc)
+    return [""] if len(sites) == 1 else [f"@{st['name']}" for st in sites]
 
 
 def _plot_engagements(plt, result: SimResult, out_dir: Path) -> Path:
@@ -432,7 +436,7 @@ def _plot_groundtrack(plt, result: SimResult, out_dir: Path) -> Path:
     lat, lon = (np.degrees(a) for a in pass_physics.subsatellite_point(r, rotation, t))
     mean_alt_m = float(np.mean(ecef_to_geodetic(rotation.eci_to_ecef(r, t))[2]))
     mean_radius_m = float(np.mean(np.linalg.norm(r, axis=0)))
-    sites = sc["stations"] if "stations" in sc else [sc["station"]]
+    sites = _sites(sc)
 
     step = max(1, t.size // 20000)  # a readable track needs no more points than that
     pts = np.stack([lon[::step], lat[::step]], axis=1)

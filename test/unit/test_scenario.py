@@ -99,6 +99,14 @@ def test_overrides_apply_and_are_validated():
                               "1e+07 s"),
     ("output.decimate_s=hourly", "output.decimate_s = 'hourly'; expected a number"),
     ("output.every_s=60", "output.every_s = 60; unknown key, output has: decimate_s"),
+    # issue 19: a normal of a 400-digit component, or one whose length under- or overflows
+    ("debris.plate_normal_eci=[" + "9" * 400 + ",0,0]",
+     "99999...; expected a list of 3 numbers, not all zero"),
+    ("debris.plate_normal_eci=[1.0e-300,0,0]", "expected a list of 3 numbers, not all zero, "
+                                               "with a length between 1e-150 and 1e150"),
+    ("debris.plate_normal_eci=[1e300,1e300,0]", "with a length between 1e-150 and 1e150"),
+    ("debris.plate_normal_eci=[1,x,0]", "debris.plate_normal_eci = [1, 'x', 0]; expected a "
+                                        "list of 3 numbers"),
 ])
 def test_bad_values_refused_in_one_line(override, fragment):
     with pytest.raises(ScenarioError) as info:
@@ -172,11 +180,44 @@ def test_network_example_loads_with_per_station_views():
        "laser": {"intensity_W_m2": -1}}],
      "stations[graz].laser.intensity_W_m2 = -1.0; expected a number, 0 <= value"),
     ([], "stations = []; expected a non-empty list"),
+    ([{"name": f"s{k}", "latitude_deg": 0.0, "longitude_deg": float(k)} for k in range(64)],
+     "stations = a list of 64; expected at most 63 stations"),
 ])
 def test_bad_networks_get_one_line(stations, fragment):
     with pytest.raises(ScenarioError) as err:
         load_scenario({"stations": stations})
     assert fragment in str(err.value) and "\n" not in str(err.value)
+
+
+def test_a_normal_written_as_yaml_1_1_strings_is_read_as_numbers():
+    s = load_scenario(DEFAULT, ["debris.plate_normal_eci=[1e-3, 0, 2e-3]"])  # '1e-3': a str
+    assert s.debris.plate_normal_eci == [1e-3, 0.0, 2e-3]
+
+
+def test_the_network_bound_is_the_kernels():
+    from laser_station.physics.fast import model
+    from laser_station.scenario import MAX_STATIONS
+    assert MAX_STATIONS == model._MAX_STATIONS
+    many = [{"name": f"s{k}", "latitude_deg": 0.0, "longitude_deg": float(k)} for k in range(63)]
+    assert len(load_scenario({"stations": many}).station_names()) == 63
+
+
+def test_a_network_of_one_station_simulates_and_draws(tmp_path, capsys):
+    """A ``stations:`` list of one is a network of one (namespaced nodes, a ``stations``
+    summary) whose time series has one station's columns, unsuffixed: the plots read them so
+    (they looked for ``geometric_elevation_deg@s0``, a KeyError)."""
+    from laser_station import cli
+    one = tmp_path / "one.yaml"
+    one.write_text("stations:\n  - {name: s0, latitude_deg: 60, longitude_deg: 30}\n")
+    out = tmp_path / "out"
+    code = cli.main(["simulate", str(one), "--set", "stop.max_duration_s=300", "--quiet",
+                     "--out", str(out)])
+    assert code == 0, capsys.readouterr().err
+    assert "Traceback" not in capsys.readouterr().err
+    assert {"elevation.png", "groundtrack.png", "stations.png"} <= {p.name for p in
+                                                                     out.iterdir()}
+    header = (out / "timeseries.csv").read_text().split("\n", 1)[0].split(",")
+    assert "geometric_elevation_deg" in header and not any("@" in c for c in header)
 
 
 def test_bad_network_through_the_command_line_exits_2(tmp_path):

@@ -254,3 +254,103 @@ def test_overriding_the_element_set_takes_the_new_sets_epoch():
     later = with_overrides(s, {"orbit.tle_line1": line1, "orbit.tle_line2": line2,
                                "orbit.epoch_utc": "2006-06-27T00:00:00Z"})
     assert later.orbit.epoch_utc == "2006-06-27T00:00:00Z"
+
+
+# --- issue 19: nonsense element sets are one line, never a traceback or a default orbit -------
+
+def _checksummed(line: str) -> str:
+    return line[:68] + str(catalog.tle_checksum(line))
+
+
+SLOW_LINE2 = _checksummed(LINE2[:52] + " 0.01000000" + LINE2[63:])  # 0.01 rev/day
+DAY_366_OF_2006 = _checksummed(LINE1[:18] + "06366.50000000" + LINE1[32:])
+DAY_366_OF_2004 = _checksummed(LINE1[:18] + "04366.50000000" + LINE1[32:])
+
+
+@pytest.mark.parametrize("override, start, fragment", [
+    ({"orbit.tle_line1": ""}, "orbit.tle_line1 = ''; expected a TLE line of 69 characters",
+     "or null (not an empty string)"),
+    ({"orbit.tle_line1": None, "orbit.tle_line2": None, "orbit.omm_file": ""},
+     "orbit.omm_file = ''; expected a file path, or null", "not an empty string"),
+    ({"orbit.tle_line2": SLOW_LINE2}, "orbit.tle_line2 = '2 06251 ",
+     "perigee altitude is 902,095 km, expected at most 100000 km"),
+    ({"orbit.tle_line1": DAY_366_OF_2006}, "orbit.tle_line1 = '1 06251U",
+     "columns 21-32: epoch day of year 366.50000000 is out of range; expected "
+     "1 <= value < 366 (2006 has 365 days)"),
+], ids=["empty_tle_line", "empty_omm_file", "mean_motion_0.01", "day_366_of_2006"])
+def test_nonsense_tle_or_omm_key_refused_in_one_line(override, start, fragment):
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(None, {**TLE, **override})
+    msg = str(info.value)
+    assert "\n" not in msg and msg.startswith(start) and fragment in msg, msg
+
+
+def test_day_366_of_a_leap_year_is_its_last_day():
+    s = load_scenario(None, {**TLE, "orbit.tle_line1": DAY_366_OF_2004})
+    assert s.orbit.epoch_utc == "2004-12-31T12:00:00.000000Z"
+
+
+def _omm_with(tmp_path, **fields) -> Path:
+    data = json.loads(OMM_JSON.read_text())
+    data[0].update(fields)
+    path = tmp_path / "o.json"
+    path.write_text(json.dumps(data))
+    return path
+
+
+@pytest.mark.parametrize("fields, fragment", [
+    ({"MEAN_MOTION": int("1" * 400)},
+     "MEAN_MOTION = 1111111111111111111111111111111111111111... is out of range; expected "
+     "0 <= value <= 20"),
+    ({"MEAN_MOTION": True}, "MEAN_MOTION = True is not a number"),
+    ({"MEAN_MOTION": 0.01}, "the start's perigee altitude is 902,095 km, expected at most"),
+    ({"BSTAR": int("9" * 400)}, "BSTAR = 9999999999999999999999999999999999999999... is out "
+                                "of range; expected a finite number"),
+    ({"NORAD_CAT_ID": 10**20}, "NORAD_CAT_ID = 100000000000000000000 is out of range; "
+                               "expected 0 <= value <= 339999"),
+    ({"ELEMENT_SET_NO": 1e30}, "ELEMENT_SET_NO = 1e+30 is out of range; expected 0 <= value "
+                               "<= 2147483647"),
+    ({"REV_AT_EPOCH": 10**25}, "REV_AT_EPOCH = 10000000000000000000000000 is out of range"),
+    ({"REV_AT_EPOCH": "12x"}, "REV_AT_EPOCH = '12x' is not an integer; expected 0 <= value"),
+    ({"EPOCH": "0001-01-01T00:00:00"}, "EPOCH = '0001-01-01T00:00:00' is out of range; "
+                                       "expected 1957 or later"),
+    ({"EPOCH": "9999-12-31T23:59:59-14:00"}, "EPOCH = '9999-12-31T23:59:59-14:00' is not an "
+                                             "ISO 8601 UTC time"),
+], ids=["mean_motion_400_digits", "mean_motion_true", "mean_motion_0.01", "bstar_400_digits",
+        "norad_1e20", "element_set_1e30", "rev_1e25", "rev_not_integer", "epoch_year_1",
+        "epoch_year_10000"])
+def test_nonsense_omm_fields_refused_in_one_line(tmp_path, fields, fragment):
+    path = _omm_with(tmp_path, **fields)
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(None, {"orbit.omm_file": str(path)})
+    msg = str(info.value)
+    assert "\n" not in msg and msg.startswith("orbit.omm_file = ") and fragment in msg, msg
+
+
+def test_an_omm_nested_deep_is_one_line(tmp_path):
+    for text, what in (("[" * 100_000 + "]" * 100_000, "is JSON nested too deep"),
+                       ("<a>" * 100_000 + "</a>" * 100_000, "holds no element set")):
+        path = tmp_path / "deep.txt"
+        path.write_text(text)
+        with pytest.raises(ScenarioError) as info:
+            load_scenario(None, {"orbit.omm_file": str(path)})
+        msg = str(info.value)
+        assert "\n" not in msg and msg.startswith("orbit.omm_file = "), msg
+        assert what in msg, msg
+
+
+@pytest.mark.parametrize("yaml_text, sets, start", [
+    ("orbit:\n  omm_file: ''\n", [], "orbit.omm_file = ''; expected a file path"),
+    ("stop:\n  max_duration_s: 600.0\n", ["orbit.omm_file="], "orbit.omm_file = ''"),
+    ("orbit:\n  tle_line1: ''\n  tle_line2: ''\n", [], "orbit.tle_line1 = ''; expected a TLE"),
+], ids=["omm_file_in_yaml", "omm_file_by_set", "tle_lines_in_yaml"])
+def test_cli_refuses_an_empty_element_set_key(tmp_path, capsys, yaml_text, sets, start):
+    from laser_station import cli
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(yaml_text)
+    args = ["simulate", str(scenario), *[a for x in sets for a in ("--set", x)], "--quiet",
+            "--out", str(tmp_path / "out")]
+    assert cli.main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("laser-station: error: " + start), err
+    assert not (tmp_path / "out").exists()
