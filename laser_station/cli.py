@@ -6,6 +6,7 @@ import argparse
 import contextlib
 import json
 import logging
+import math
 import os
 from pathlib import Path
 import signal
@@ -24,6 +25,7 @@ if Path(sys.argv[0]).name in ("laser-station", "cli.py"):
 
 from laser_station.scenario import (  # noqa: E402 - after the signals are held
     ScenarioError,
+    check_pulsed_target,
     cut_text,
     error_line,
     load_scenario,
@@ -243,6 +245,71 @@ def _error(message) -> None:
     print(error_line(message), file=sys.stderr)
 
 
+#: ROS 2 domain ids: DDS maps an id d to the UDP ports 7400 + 250 d + 10 + 2 p (RTPS
+#: PortParameters: base 7400, domain gain 250, unicast offset 10, participant gain 2), so
+#: 232 is the highest whose ports stay below 65536 (docs.ros.org "About Domain ID").
+MAX_DOMAIN_ID = 232
+
+
+def _check_domain_id(domain_id, flag: str = "--domain-id") -> None:
+    if domain_id is not None and not 0 <= domain_id <= MAX_DOMAIN_ID:
+        raise ScenarioError(f"{flag} {domain_id}; expected 0 <= N <= {MAX_DOMAIN_ID} (DDS's "
+                            "UDP ports of higher ids pass 65535; 0-101 are free of Linux's "
+                            "ephemeral ports)")
+
+
+def _check_out_dir(path, flag: str = "--out") -> None:
+    """``path`` is a folder this process can write in, or can be made: a one-line
+    ScenarioError before anything runs otherwise (nothing is left behind by the check)."""
+    import tempfile
+
+    if path is None:
+        return
+    path = Path(path)
+    shown = cut_text(str(path))
+    if path.exists() and not path.is_dir():
+        raise ScenarioError(f"{flag} {shown} is a file; expected a folder (a new one, or one "
+                            "to write into)")
+    probe = path
+    while not probe.exists():  # the nearest folder above that exists
+        probe = probe.parent
+    if not probe.is_dir():
+        raise ScenarioError(f"{flag} {shown}: {cut_text(str(probe))} is a file, so no folder "
+                            "can be made there; expected a folder path")
+    try:
+        tempfile.TemporaryDirectory(dir=probe, prefix=".laser_station_probe_").cleanup()
+    except OSError as exc:
+        raise ScenarioError(f"{flag} {shown} cannot be written ({exc.strerror or exc}); "
+                            "expected a folder this user can write in") from None
+
+
+def _csv_target(path, flag: str = "--csv"):
+    """Open a temporary file beside ``path`` for its rows (renamed onto it once written, so
+    that nothing half-written is left); a one-line ScenarioError if ``path`` cannot be one."""
+    import tempfile
+
+    path = Path(path)
+    shown = cut_text(str(path))
+    if path.is_dir():
+        raise ScenarioError(f"{flag} {shown} is a folder; expected a file path")
+    if path.exists() and not path.is_file():
+        raise ScenarioError(f"{flag} {shown} is not a regular file (a device, a pipe); "
+                            "expected a file path")
+    above = path.parent
+    while not above.exists():
+        above = above.parent
+    if not above.is_dir():
+        raise ScenarioError(f"{flag} {shown}: {cut_text(str(above))} is a file, so the file "
+                            "cannot be made there; expected a file path")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return tempfile.NamedTemporaryFile("w", dir=path.parent, prefix=f".{path.name}.",
+                                           suffix=".part", delete=False, newline="")
+    except OSError as exc:
+        raise ScenarioError(f"{flag} {shown} cannot be written ({exc.strerror or exc}); "
+                            "expected a file path in a folder this user can write in") from None
+
+
 def _replace_commands(items) -> dict:
     """``--replace ROLE=COMMAND`` items as {role: command} (ScenarioError: exit 2)."""
     out = {}
@@ -319,6 +386,7 @@ def _simulate_held(args, release) -> int:
     from laser_station.sim import output as results
 
     scenario = load_scenario(args.scenario, args.overrides)
+    _check_out_dir(args.out or Path("runs"), "--out" if args.out else "the output folder")
     out_dir = args.out or results.new_run_dir("runs", "reference" if args.reference
                                               else "simulate")
     try:
@@ -335,7 +403,12 @@ def _simulate_held(args, release) -> int:
     except engine.StepError as exc:
         _error(exc)
         return EXIT_FAILED
-    paths = results.write_all(result, out_dir)
+    try:
+        paths = results.write_all(result, out_dir)
+    except OSError as exc:  # a full disk, a folder made read-only meanwhile
+        _error(f"writing the results to {cut_text(str(out_dir))} failed "
+               f"({exc.strerror or exc})")
+        return EXIT_FAILED
     if not args.quiet:
         _print_result(result, paths.values())
         if args.reference and scenario.atmosphere.model == "nrlmsis":
@@ -366,6 +439,9 @@ def _study_held(args, release) -> int:
     made = []  # the folders this study made (removed again if it is refused and they are empty)
     axes = dists = None
     try:
+        if args.command == "montecarlo" and not 0 <= args.seed < 2**63:
+            raise sweep.StudyError(f"--seed {cut_text(args.seed, 40)}; expected an integer "
+                                   "0 <= N < 2**63")
         if args.command == "sweep":
             axes = [sweep.parse_grid(g) for g in args.grid]
             keys, runs = [a.key for a in axes], sweep.grid_runs(axes)
@@ -382,6 +458,7 @@ def _study_held(args, release) -> int:
         base = sweep.base_of(args.scenario, args.overrides)
         flag = "--grid" if args.command == "sweep" else "--vary"
         sweep.check_runs(base, runs, flag)
+        _check_out_dir(args.out or Path("runs"), "--out" if args.out else "the output folder")
         if args.out is None:
             made = [] if Path("runs").exists() else [Path("runs")]
             out_dir = results.new_run_dir("runs", args.command)
@@ -528,6 +605,8 @@ def _run_held(args) -> int:
         orchestrator.expand_roles(scenario, list(replace) + list(args.external))
     except orchestrator.RunError as exc:
         raise ScenarioError(str(exc)) from None
+    _check_domain_id(args.domain_id)
+    _check_out_dir(args.out or Path("runs"), "--out" if args.out else "the output folder")
     out_dir = args.out or results.new_run_dir("runs", "run")
     try:
         orchestrator.check_out_dir(out_dir)
@@ -570,12 +649,20 @@ def _run_held(args) -> int:
 def _report(args) -> int:
     from laser_station.ros import bag as report
     from laser_station.sim import output as results
+    _check_out_dir(args.out)
     try:
         result = report.result_from_bag(args.bag)
     except report.BagError as exc:
         _error(exc)
         return EXIT_FAILED
-    paths = results.write_all(result, args.out or args.bag.parent)
+    out_dir = args.out or args.bag.parent
+    _check_out_dir(out_dir, "--out" if args.out else "the bag's folder")
+    try:
+        paths = results.write_all(result, out_dir)
+    except OSError as exc:  # a full disk, a folder made read-only meanwhile
+        _error(f"writing the results to {cut_text(str(out_dir))} failed "
+               f"({exc.strerror or exc})")
+        return EXIT_FAILED
     if args.quiet:
         _warn_figures(result)
     else:
@@ -587,16 +674,44 @@ def _passes(args) -> int:
     from laser_station.sim import passes
 
     scenario = load_scenario(args.scenario, args.overrides)
+    part = None if args.csv is None else _csv_target(args.csv)
     try:
-        prediction = passes.predict(scenario, days=args.days, station=args.station,
-                                    propagator=args.propagator)
-    except RuntimeError as exc:
-        _error(exc)
-        return EXIT_FAILED
-    print(passes.format_table(prediction))
-    if args.csv is not None:
-        print(f"wrote: {passes.write_csv(prediction, args.csv)}")
+        try:
+            prediction = passes.predict(scenario, days=args.days, station=args.station,
+                                        propagator=args.propagator)
+        except RuntimeError as exc:
+            _error(exc)
+            return EXIT_FAILED
+        print(passes.format_table(prediction))
+        if part is not None:
+            part.close()
+            try:
+                passes.write_csv(prediction, part.name)
+                _publish(Path(part.name), args.csv)
+            except OSError as exc:  # a full disk: the file is not left half-written
+                _error(f"--csv {cut_text(str(args.csv))}: writing failed "
+                       f"({exc.strerror or exc}); nothing was written")
+                return EXIT_FAILED
+            part = None
+            print(f"wrote: {args.csv}")
+    finally:
+        if part is not None:
+            part.close()
+            Path(part.name).unlink(missing_ok=True)
     return EXIT_OK
+
+
+def _publish(part: Path, path) -> None:
+    """Rename the written ``part`` onto ``path`` with the mode a new file would get."""
+    path = Path(path)
+    if path.exists():
+        mode = path.stat().st_mode & 0o7777
+    else:
+        umask = os.umask(0)
+        os.umask(umask)
+        mode = 0o666 & ~umask
+    os.chmod(part, mode)
+    os.replace(part, path)
 
 
 def _reproduce(args) -> int:
@@ -608,11 +723,14 @@ def _reproduce(args) -> int:
 
 
 def _budget(args) -> int:
-    import math
-
     from laser_station.sim import budget
 
     scenario = load_scenario(args.scenario, args.overrides)
+    check_pulsed_target(scenario)  # the budget is the pulsed laser's, whatever laser.model
+    names = scenario.station_names()
+    if args.station is not None and args.station not in names:
+        raise ScenarioError(f"--station {cut_text(args.station, 60)!r}; expected one of the "
+                            f"scenario's stations: {cut_text(', '.join(names), 160)}")
     if (args.range_km is None) != (args.elevation_deg is None):
         raise ScenarioError("--range-km and --elevation-deg go together (or neither: along "
                             "the first pass)")
@@ -633,13 +751,26 @@ def _budget(args) -> int:
         if pass_info is not None:
             out.update(station=pass_info["station"], pass_aos_s=pass_info["aos_s"],
                        pass_los_s=pass_info["los_s"], along_pass=rows)
-        print(json.dumps(out, indent=2, default=lambda x: None if x != x else x))
+        print(json.dumps(_json_safe(out), indent=2, allow_nan=False))
     else:
         if pass_info is not None:
             print(f"first pass over {pass_info['station']}: AOS {pass_info['aos_utc']}, "
                   f"max elevation {pass_info['max_elevation_deg']:.1f} deg")
         print(budget.format_table(rows))
     return EXIT_OK
+
+
+def _json_safe(value):
+    """``value`` with every non-finite float as None (JSON has no NaN or Infinity: a target
+    that never melts has no time to melting)."""
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, float) or getattr(getattr(value, "dtype", None), "kind", "") == "f":
+        x = float(value)  # a numpy float as well
+        return x if math.isfinite(x) else None
+    return value
 
 
 def _schema(args) -> int:
@@ -668,12 +799,19 @@ def _node(args) -> int:
     if args.role not in roles:
         raise ScenarioError(f"role {args.role!r}; expected one of {', '.join(roles)}")
     domain_id = args.domain_id
-    if domain_id is None and os.environ.get("ROS_DOMAIN_ID", "").strip():
-        domain_id = int(os.environ["ROS_DOMAIN_ID"])
+    _check_domain_id(domain_id)
+    env_id = os.environ.get("ROS_DOMAIN_ID", "").strip()
+    if domain_id is None and env_id:
+        if not env_id.isdigit():
+            raise ScenarioError(f"ROS_DOMAIN_ID {cut_text(env_id, 40)!r}; expected an integer "
+                                f"0 <= N <= {MAX_DOMAIN_ID}")
+        domain_id = int(env_id)
+        _check_domain_id(domain_id, "ROS_DOMAIN_ID")
     if domain_id is None:
         raise ScenarioError("laser-station node needs the run's domain id: --domain-id N "
                             "(or ROS_DOMAIN_ID)")
     label = args.role.replace("/", ".")
+    _check_out_dir(args.out or Path("runs"), "--out" if args.out else "the output folder")
     out_dir = (args.out or results.new_run_dir("runs", f"node-{label}")).resolve()
     (out_dir / "logs").mkdir(parents=True, exist_ok=True)
     params_file = out_dir / "params.yaml"
@@ -693,6 +831,9 @@ def _check_node(args) -> int:
     from laser_station.ros import checknode
 
     scenario = load_scenario(args.scenario, args.overrides)
+    _check_domain_id(args.domain_id)
+    if not (math.isfinite(args.timeout) and 0.0 < args.timeout <= 3600.0):
+        raise ScenarioError(f"--timeout {args.timeout!r}; expected 0 < SECONDS <= 3600")
     return checknode.main(args.role, args.node_command, scenario, args.domain_id, args.timeout)
 
 

@@ -330,6 +330,15 @@ def check(role: str, command: str | None, s: Scenario, *, domain_id: int | None 
         raise ValueError(f"role {role[:60]!r}: expected a ROS name (letters, digits and _, "
                          "starting with a letter, at most 63), or STATION/tracker, "
                          "STATION/laser")
+    station, _, base = role.rpartition("/")
+    if station:  # a network station's node: the same node, checked in that station's view
+        if base not in orchestrator.STATION_ROLES or station not in s.station_names():
+            raise ValueError(f"role {role[:60]!r}: expected STATION/tracker or STATION/laser "
+                             f"with a station of the scenario: {', '.join(s.station_names())}")
+        s, role = s.for_station(station), base
+    elif s.is_network and role in orchestrator.STATION_ROLES:
+        raise ValueError(f"role {role!r} in a station network; expected STATION/{role}, one "
+                         f"of {', '.join(f'{n}/{role}' for n in s.station_names())}")
     domain_id, lock = orchestrator.claim_domain_id(domain_id)
     try:
         work = Path(tempfile.mkdtemp(prefix="laser_station_check_"))

@@ -148,3 +148,109 @@ def test_bad_record_value_for_a_recorder_node_is_one_line_exit_2(tmp_path):
     assert proc.returncode == 2, proc.stdout + proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "--record 'every'; expected one of all, passes" in lines[0]
+
+
+# --- issue 19: flags and output paths that are nonsense: one line, exit 2, nothing written ----
+
+NETWORK = ROOT / "config" / "examples" / "network.yaml"
+VARY = ["--vary", "laser.coupling_N_per_W=uniform:1e-5:2e-5", "--samples", "2"]
+
+
+def _one_error_line(capsys, code, want_code, *fragments):
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert code == want_code and "Traceback" not in err, err
+    assert len(lines) == 1 and lines[0].startswith("laser-station: error: "), err
+    for fragment in fragments:
+        assert fragment in lines[0], lines[0]
+    return lines[0]
+
+
+@pytest.mark.parametrize("args, fragments", [
+    (["montecarlo", str(DEFAULT), *VARY, "--seed", "-1"],
+     ["--seed -1; expected an integer 0 <= N < 2**63"]),
+    (["run", str(DEFAULT), "--domain-id", "-1"], ["--domain-id -1; expected 0 <= N <= 232"]),
+    (["run", str(DEFAULT), "--domain-id", "233"], ["--domain-id 233; expected 0 <= N <= 232"]),
+    (["run", str(DEFAULT), "--domain-id", "100000"], ["--domain-id 100000; expected"]),
+    (["node", "tracker", str(DEFAULT), "--domain-id", "233"], ["--domain-id 233"]),
+    (["check-node", "tracker", "--domain-id", "-1"], ["--domain-id -1"]),
+    (["check-node", "tracker", "--timeout", "0"], ["--timeout 0.0; expected 0 < SECONDS"]),
+    (["check-node", "tracker", "--timeout", "nan"], ["--timeout nan; expected 0 < SECONDS"]),
+    (["check-node", "nowhere/tracker", "--scenario", str(NETWORK)],
+     ["role 'nowhere/tracker'", "metsahovi"]),
+    (["check-node", "tracker", "--scenario", str(NETWORK)],
+     ["role 'tracker' in a station network; expected STATION/tracker", "metsahovi/tracker"]),
+    (["budget", str(DEFAULT), "--station", "nowhere", "--range-km", "500", "--elevation-deg",
+      "45"], ["--station 'nowhere'; expected one of the scenario's stations: thesis_station"]),
+    (["budget", str(NETWORK), "--station", "nowhere"], ["--station 'nowhere'", "metsahovi"]),
+])
+def test_bad_flags_are_one_line_exit_2(tmp_path, capsys, monkeypatch, args, fragments):
+    from laser_station import cli
+    monkeypatch.chdir(tmp_path)  # a default output folder would be made here
+    monkeypatch.delenv("ROS_DOMAIN_ID", raising=False)
+    _one_error_line(capsys, cli.main(args), 2, *fragments)
+    assert list(tmp_path.iterdir()) == []  # nothing was made
+
+
+def test_node_refuses_a_ros_domain_id_out_of_range(tmp_path, capsys, monkeypatch):
+    from laser_station import cli
+    monkeypatch.chdir(tmp_path)
+    for value, fragment in (("300", "ROS_DOMAIN_ID 300; expected 0 <= N <= 232"),
+                            ("x1", "ROS_DOMAIN_ID 'x1'; expected an integer")):
+        monkeypatch.setenv("ROS_DOMAIN_ID", value)
+        _one_error_line(capsys, cli.main(["node", "tracker", str(DEFAULT)]), 2, fragment)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_budget_json_is_json_when_the_target_never_melts(capsys):
+    from laser_station import cli
+    code = cli.main(["budget", str(DEFAULT), "--set", "laser.model=pulsed", "--set",
+                     "laser.pulse_energy_J=1", "--range-km", "500", "--elevation-deg", "45",
+                     "--json"])
+    out = capsys.readouterr().out
+
+    def no_constant(name):
+        raise AssertionError(f"{name} is not JSON")
+    data = json.loads(out, parse_constant=no_constant)
+    assert code == 0 and None in data.values(), data
+
+
+def _file(tmp_path):
+    f = tmp_path / "afile"
+    f.write_text("keep me\n")
+    return f
+
+
+@pytest.mark.parametrize("make_args, fragment", [
+    (lambda f, d: ["simulate", str(DEFAULT), "--out", str(f)], "--out {f} is a file"),
+    (lambda f, d: ["simulate", str(DEFAULT), "--out", str(f / "sub")],
+     "--out {f}/sub: {f} is a file"),
+    (lambda f, d: ["sweep", str(DEFAULT), "--grid", "laser.coupling_N_per_W=1e-5,2e-5",
+                   "--out", str(f)], "--out {f} is a file"),
+    (lambda f, d: ["montecarlo", str(DEFAULT), *VARY, "--out", str(f)], "--out {f} is a file"),
+    (lambda f, d: ["run", str(DEFAULT), "--out", str(f)], "--out {f} is a file"),
+    (lambda f, d: ["simulate", str(DEFAULT), "--out", "/proc/x"], "--out /proc/x cannot be "
+                                                                  "written"),
+    (lambda f, d: ["report", str(d / "bag"), "--out", "/proc/x"], "--out /proc/x cannot be "
+                                                                  "written"),
+    (lambda f, d: ["passes", str(DEFAULT), "--csv", "/proc/x.csv"], "--csv /proc/x.csv cannot "
+                                                                    "be written"),
+    (lambda f, d: ["passes", str(DEFAULT), "--csv", "/dev/full"], "--csv /dev/full is not a "
+                                                                  "regular file"),
+    (lambda f, d: ["passes", str(DEFAULT), "--csv", str(d)], "--csv {d} is a folder"),
+    (lambda f, d: ["passes", str(DEFAULT), "--csv", str(f / "p.csv")],
+     "--csv {f}/p.csv: {f} is a file"),
+], ids=["simulate_file", "simulate_under_a_file", "sweep_file", "montecarlo_file", "run_file",
+        "simulate_proc", "report_proc", "passes_proc", "passes_dev_full", "passes_folder",
+        "passes_under_a_file"])
+def test_an_unusable_output_path_is_one_line_exit_2(tmp_path, capsys, monkeypatch, make_args,
+                                                    fragment):
+    from laser_station import cli
+    monkeypatch.chdir(tmp_path)
+    f, d = _file(tmp_path), tmp_path / "folder"
+    d.mkdir()
+    before = sorted(p.name for p in tmp_path.rglob("*"))
+    code = cli.main(make_args(f, d))
+    _one_error_line(capsys, code, 2, fragment.format(f=f, d=d))
+    assert f.read_text() == "keep me\n"
+    assert sorted(p.name for p in tmp_path.rglob("*")) == before  # nothing made or left
