@@ -57,7 +57,8 @@ def read_bag(path: str | Path) -> dict:
     """Every message of a laser_station bag, by topic, deserialised.
 
     A bag left behind by a crash (an MCAP file without its summary and footer, or cut off
-    anywhere) is read up to its last complete chunk, straight from the file's records; the
+    anywhere) is read up to its last complete chunk, straight from the file's records; a
+    sqlite3 bag without its metadata.yaml, its committed messages from its tables; the
     result then says so in ``partial`` (the reason, or None for a whole bag).
 
     Returns
@@ -66,8 +67,9 @@ def read_bag(path: str | Path) -> dict:
     ``forces`` {topic: {t_ns: (3,)}},
     ``tracks`` {topic: {t_ns: (los (3,), v_rel (3,))}}, ``clock`` [t_ns], ``diagnostics``
     {node name: [{key: value}, ...]}, ``counts`` {topic: messages}, ``custom`` (the
-    metadata's custom_data: {} for a bag written before the recorder kept any) and
-    ``partial``.
+    metadata's custom_data: {} for a bag written before the recorder kept any),
+    ``partial`` and ``missing`` ({topic: messages the bag's index counts but that could not
+    be read}: a hole in a closed bag; {} for a whole one).
     """
     path = Path(path)
     if not path.exists():
@@ -75,7 +77,7 @@ def read_bag(path: str | Path) -> dict:
     out = {"scenario": None, "summary": None, "states": {}, "forces": {}, "tracks": {},
            "beams": {},
            "clock": [],
-           "diagnostics": {}, "counts": {}, "custom": {}, "partial": None}
+           "diagnostics": {}, "counts": {}, "custom": {}, "partial": None, "missing": {}}
     # The viewer's topics are for people (docs/foxglove.md): counted, not deserialised.
     viewer = {contract.bag_topic(t.name) for t in contract.VIEWER_TOPICS}
     out["custom"] = _custom_data(path)
@@ -86,18 +88,31 @@ def read_bag(path: str | Path) -> dict:
     except Exception as exc:  # noqa: BLE001 - rosbags raises several types for damaged bags
         mcaps = sorted(path.glob("*.mcap")) if path.is_dir() else (
             [path] if path.suffix == ".mcap" else [])
-        if not mcaps:
+        dbs = sorted(path.glob("*.db3")) if path.is_dir() else (
+            [path] if path.suffix == ".db3" else [])
+        if not (mcaps or dbs):
             raise BagError(f"bag {_quote(path)} cannot be read: {cut_text(exc)}") from None
         out["partial"] = f"the bag was not closed ({cut_text(exc)}): read up to its last " \
-                         "complete record"
+                         + ("complete record" if mcaps else "committed message")
         for mcap_path in mcaps:
             _read_mcap_records(mcap_path, store, viewer, out)
+        for db in dbs if not mcaps else ():
+            _read_sqlite3_rows(db, store, viewer, out, path)
+        # A bag with its metadata.yaml was closed: what its counts hold and did not read is
+        # a hole (damage), not a crash's cut at the end.
+        written = {k: n for k, n in _written_counts(path).items() if k not in (
+            contract.from_bag_topic(v) for v in viewer)}
+        out["missing"] = {k: n - out["counts"].get(k, 0) for k, n in written.items()
+                          if n > out["counts"].get(k, 0)}
     else:
+        written = {}  # topic -> messages the bag's index says it holds
         try:
             for conn in reader.connections:
+                name = contract.from_bag_topic(conn.topic)
                 if conn.topic in viewer:
-                    name = contract.from_bag_topic(conn.topic)
                     out["counts"][name] = out["counts"].get(name, 0) + conn.msgcount
+                else:
+                    written[name] = written.get(name, 0) + conn.msgcount
             for conn, _, raw in reader.messages(
                     connections=[c for c in reader.connections if c.topic not in viewer]):
                 _take(out, contract.from_bag_topic(conn.topic), conn.msgtype,
@@ -106,6 +121,10 @@ def read_bag(path: str | Path) -> dict:
             raise BagError(f"bag {_quote(path)} is damaged: {cut_text(exc)}") from None
         finally:
             reader.close()
+        # A closed bag's damaged chunk can read as no messages at all (zeroed bytes parse as
+        # empty records; the writer keeps no checksum): the index's counts tell.
+        out["missing"] = {k: n - out["counts"].get(k, 0) for k, n in written.items()
+                          if n > out["counts"].get(k, 0)}
     if out["scenario"] is None:
         raise BagError(f"bag {_quote(path)} has no {contract.SCENARIO.name} message: not a "
                        "laser_station recording" + (" (or cut off before it)"
@@ -143,6 +162,32 @@ def _read_mcap_records(path: Path, store, viewer, out: dict) -> None:
             return  # the cut: everything before it is read
 
 
+def _read_sqlite3_rows(db: Path, store, viewer, out: dict, bag: Path) -> None:
+    """The committed messages of a sqlite3 bag without its metadata.yaml (a recorder killed:
+    the recorder commits every second), straight from its tables in time order. Opening it
+    rolls back the transaction the crash left open (its ``-journal``), as any sqlite3 open
+    does."""
+    import sqlite3
+    try:
+        con = sqlite3.connect(f"file:{db}", uri=True)
+        try:
+            topics = {i: (name, kind) for i, name, kind in con.execute(
+                "SELECT id, name, type FROM topics")}
+            rows = con.execute("SELECT topic_id, data FROM messages ORDER BY timestamp, id")
+            for topic_id, data in rows:
+                topic, msgtype = topics[topic_id]
+                name = contract.from_bag_topic(topic)
+                if topic in viewer:
+                    out["counts"][name] = out["counts"].get(name, 0) + 1
+                    continue
+                _take(out, name, msgtype, store.deserialize_cdr(data, msgtype))
+        finally:
+            con.close()
+    except (sqlite3.Error, KeyError, IndexError, ValueError, struct_error) as exc:
+        if out["scenario"] is None:  # else: what came before the damage is kept
+            raise BagError(f"bag {_quote(bag)} cannot be read: {cut_text(exc)}") from None
+
+
 def _take(out: dict, topic: str, msgtype: str, msg) -> None:
     """File one deserialised message of ``topic`` (the contract's name) into ``out``."""
     out["counts"][topic] = out["counts"].get(topic, 0) + 1
@@ -168,6 +213,20 @@ def _take(out: dict, topic: str, msgtype: str, msg) -> None:
             *(float(by.get(n, math.nan)) for n in contract.BEAM_NAMES))
     elif msgtype == contract.LASER_FORCE.msg_type:
         out["forces"].setdefault(topic, {})[_ns(msg.header.stamp)] = _vec(msg.wrench.force)
+
+
+def _written_counts(path: Path) -> dict:
+    """{topic: messages} as a closed rosbag2 folder's metadata.yaml counts them ({} without
+    one)."""
+    try:
+        meta = yaml.safe_load((path / "metadata.yaml").read_text())
+        out = {}
+        for entry in meta["rosbag2_bagfile_information"]["topics_with_message_count"]:
+            name = contract.from_bag_topic(entry["topic_metadata"]["name"])
+            out[name] = out.get(name, 0) + int(entry["message_count"])
+        return out
+    except (OSError, KeyError, TypeError, ValueError, AttributeError, yaml.YAMLError):
+        return {}
 
 
 def _custom_data(path: Path) -> dict:
@@ -200,6 +259,13 @@ def result_from_bag(path: str | Path, wall_time_s: float = math.nan,
     record = data["custom"].get(RECORD_KEY, "all")
     rec = _series(s, stamps, data["states"], tracks, laser_f, drag_f, beams)
     extra, note, approximate = {}, None, []
+    hole = _hole(data, stamps)
+    lost_steps = any(k != contract.SUMMARY.name and k != contract.DIAGNOSTICS.name
+                     for k in data["missing"])
+    if hole and lost_steps and data["summary"] is None:
+        # Replayed, the steps before the hole would be taken for the whole campaign.
+        raise BagError(f"bag {_quote(path)} has a hole: {hole}, and the run's summary is "
+                       "unreadable too: its figures cannot be told from the steps read")
     if data["summary"] is not None:
         fig, extra = Figures.from_json(data["summary"])
     else:  # no summary (a bag cut short): the recorded steps through the propagator's Ledger
@@ -207,6 +273,13 @@ def result_from_bag(path: str | Path, wall_time_s: float = math.nan,
         interrupted = interrupted or not (fig.deorbited or fig.final_t_s >= s.stop.max_duration_s)
         if record == "passes":
             fig, note, approximate = _decimated_replay(fig, data["custom"], beams)
+    if hole:
+        note = (f"the bag has a hole: {hole}; "
+                + (("the figures are the run's own (its summary)"
+                    + ("; the time series lacks the steps lost" if lost_steps else ""))
+                   if data["summary"] is not None else
+                   "the figures are replayed from every recorded step (the summary was lost)")
+                + ("; " + note if note else ""))
     if data["partial"]:
         note = data["partial"] + ("; " + note if note else "")
     return SimResult.of(fig, mode="run", wall_time_s=wall_time_s, scenario=s.to_dict(),
@@ -216,6 +289,24 @@ def result_from_bag(path: str | Path, wall_time_s: float = math.nan,
                         timeseries=rec.columns(), decimate_s=s.output.decimate_s,
                         series_stride=rec.stride,
                         record=record, figures_note=note, approximate=approximate)
+
+
+def _hole(data: dict, stamps) -> str | None:
+    """What a closed bag's hole lost (messages its index counts but that did not read), and
+    where among the steps read; None for a whole bag."""
+    missing = data["missing"]
+    if not missing:
+        return None
+    shown = sorted(missing.items(), key=lambda kv: (kv[0] != contract.STATE.name, kv[0]))
+    what = ", ".join(f"{n} {k}" for k, n in shown[:3]) + (", ..." if len(shown) > 3 else "")
+    total = sum(missing.values())
+    where = f"; {len(stamps)} steps read"
+    if len(stamps) > 1:
+        gaps = np.diff(np.array(stamps, dtype=np.int64))
+        k = int(np.argmax(gaps))
+        where += (f", t = {stamps[0] / NS_PER_S:.0f} s to {stamps[-1] / NS_PER_S:.0f} s, the "
+                  f"widest gap {stamps[k] / NS_PER_S:.0f} s to {stamps[k + 1] / NS_PER_S:.0f} s")
+    return f"{total} recorded messages unreadable ({what}{where})"
 
 
 def _decimated_replay(fig: Figures, custom: dict, beams) -> tuple[Figures, str, list]:

@@ -103,6 +103,30 @@ def test_a_bag_cut_anywhere_is_a_result_or_one_line(whole, tmp_path, fraction):
         assert res.returncode == 1 and len(lines) == 1 and len(lines[0]) <= 300, lines
 
 
+def test_a_closed_bag_with_a_hole_says_so_or_is_one_line(whole, tmp_path):
+    """64 KiB zeroed a third of the way into a closed bag (issue 19: 27 of 63 steps read,
+    "not de-orbited", exit 0, no warning, the run having de-orbited): a warning naming the
+    hole with the run's own figures, or one line and exit 1; never a shorter campaign."""
+    bag = tmp_path / "bag"
+    shutil.copytree(whole.bag_path, bag)
+    mcap = next(bag.glob("*.mcap"))
+    with mcap.open("r+b") as fh:
+        fh.seek(mcap.stat().st_size // 3)
+        fh.write(bytes(65536))
+    res = report_cli(bag, tmp_path / "rep")
+    lines = res.stderr.strip().splitlines()
+    assert "Traceback" not in res.stderr
+    want = json.loads((whole.out_dir / "summary.json").read_text())
+    if res.returncode == 0:
+        assert any("warning: the bag has a hole" in x for x in lines), lines
+        got = json.loads((tmp_path / "rep" / "summary.json").read_text())
+        assert "hole" in got["figures_note"]
+        assert got["deorbited"] == want["deorbited"] and got["sim_steps"] == want["sim_steps"]
+    else:
+        assert res.returncode == 1 and len(lines) == 1 and len(lines[0]) <= 300, lines
+        assert "hole" in lines[0] or "damaged" in lines[0], lines
+
+
 def test_a_damaged_sqlite3_bag_is_one_line(tmp_path):
     s = load_scenario(DEFAULT, SHORT)
     res = orchestrator.run(s, tmp_path / "sq", storage="sqlite3")
@@ -116,10 +140,13 @@ def test_a_damaged_sqlite3_bag_is_one_line(tmp_path):
     assert out.returncode in (0, 1) and (out.returncode == 0 or len(lines) == 1), lines
 
 
-def test_killed_recorder_leaves_a_readable_bag_and_a_summary(tmp_path, cli):
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_killed_recorder_leaves_a_readable_bag_and_a_summary(tmp_path, cli, storage):
+    """sqlite3 too (issue 19: no summary, the bag a .db3 and its journal, unreadable): the
+    recorder commits every second, `report` reads a bag without its metadata.yaml."""
     out = tmp_path / "k"
     proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out", str(out),
-               "--quiet", "--record", "all")
+               "--quiet", "--record", "all", "--storage", storage)
     _wait_stepping(proc, out / "logs" / "propagator.log")
     time.sleep(2.5)  # more than a flush interval: steps are on disk
     pids = json.loads((out / "pids.json").read_text())
@@ -132,6 +159,8 @@ def test_killed_recorder_leaves_a_readable_bag_and_a_summary(tmp_path, cli):
     assert "not closed" in summary["figures_note"]
     again = report.result_from_bag(out / "bag")
     assert again.sim_steps == summary["sim_steps"]
+    res = report_cli(out / "bag", tmp_path / "rep")
+    assert res.returncode == 0 and "not closed" in res.stderr, res.stderr
 
 
 def _alive(pid: int) -> bool:

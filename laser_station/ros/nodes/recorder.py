@@ -121,10 +121,11 @@ class RecorderNode(ScenarioNode):
                 param("quiet_fix_interval_s", 600.0, "record passes: outside passes, a "
                       "sub-satellite point this often (s of simulated time)"))
         self.ack_pub = self.pub(contract.RECORDER_ACK)
-        # rosbags keeps the MCAP chunk being written in memory until it holds 1 MB: a
-        # recorder killed before then would leave a file without a single message. Every
-        # second (and once the scenario is in) the pending chunk goes to disk, so a crash
-        # loses at most the last second; ``report`` reads such a file up to its cut.
+        # rosbags keeps the MCAP chunk being written in memory until it holds 1 MB (and
+        # commits sqlite3 only at its close): a recorder killed before then would leave a
+        # file without a single message. Every second (and once the scenario is in) the
+        # pending chunk goes to disk (the transaction is committed), so a crash loses at
+        # most the last second; ``report`` reads such a file up to its cut.
         self.create_timer(FLUSH_S, self.flush_to_disk)
         self._seen: dict[int, set] = {}
         self._written: dict[str, int] = {}
@@ -244,10 +245,15 @@ class RecorderNode(ScenarioNode):
         self._held.clear()
 
     def flush_to_disk(self) -> None:
-        """Write the MCAP writer's pending chunk to the file now (rosbags internals: its
-        storage's ``chunk`` and ``close_chunk``; nothing happens for sqlite3, which commits
-        as it goes, or a rosbags without them)."""
+        """Write the MCAP writer's pending chunk to the file now, or commit the sqlite3
+        writer's transaction (rosbags internals: its storage's ``chunk`` and
+        ``close_chunk``, or ``conn``; rosbags commits sqlite3 only at its close, so a killed
+        recorder left a database without a message). Nothing for a rosbags without them."""
         storage = getattr(self.writer, "storage", None)
+        conn = getattr(storage, "conn", None)
+        if conn is not None and hasattr(conn, "commit"):
+            conn.commit()
+            return
         chunk = getattr(storage, "chunk", None)
         if chunk is None or not hasattr(storage, "close_chunk") or not chunk.msgs:
             return
