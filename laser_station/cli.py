@@ -403,11 +403,8 @@ def _simulate_held(args, release) -> int:
     except engine.StepError as exc:
         _error(exc)
         return EXIT_FAILED
-    try:
-        paths = results.write_all(result, out_dir)
-    except OSError as exc:  # a full disk, a folder made read-only meanwhile
-        _error(f"writing the results to {cut_text(str(out_dir))} failed "
-               f"({exc.strerror or exc})")
+    paths = _write_results(result, out_dir)
+    if paths is None:
         return EXIT_FAILED
     if not args.quiet:
         _print_result(result, paths.values())
@@ -537,6 +534,18 @@ def _study_written(args, sweep, out_dir, keys, runs, outcomes, jobs, workers, wa
     return EXIT_FAILED if failed else EXIT_OK
 
 
+def _write_results(result, out_dir) -> dict | None:
+    """``output.write_all``; None, its failure said in one line, if writing fails (a full
+    disk, a folder made read-only meanwhile)."""
+    from laser_station.sim import output as results
+    try:
+        return results.write_all(result, out_dir)
+    except OSError as exc:
+        _error(f"writing the results to {cut_text(str(out_dir))} failed "
+               f"({exc.strerror or exc})")
+        return None
+
+
 def _remove_empty_tree(path: Path) -> None:
     """Remove ``path`` if it and its sub-folders hold no file (a refused run's folder)."""
     if not path.is_dir() or any(p.is_file() or p.is_symlink() for p in path.rglob("*")):
@@ -648,7 +657,6 @@ def _run_held(args) -> int:
 
 def _report(args) -> int:
     from laser_station.ros import bag as report
-    from laser_station.sim import output as results
     _check_out_dir(args.out)
     try:
         result = report.result_from_bag(args.bag)
@@ -657,11 +665,8 @@ def _report(args) -> int:
         return EXIT_FAILED
     out_dir = args.out or args.bag.parent
     _check_out_dir(out_dir, "--out" if args.out else "the bag's folder")
-    try:
-        paths = results.write_all(result, out_dir)
-    except OSError as exc:  # a full disk, a folder made read-only meanwhile
-        _error(f"writing the results to {cut_text(str(out_dir))} failed "
-               f"({exc.strerror or exc})")
+    paths = _write_results(result, out_dir)
+    if paths is None:
         return EXIT_FAILED
     if args.quiet:
         _warn_figures(result)

@@ -124,6 +124,14 @@ def _bad(line: str, column: int, char: str) -> str:
     return line[:column - 1] + char + line[column:]
 
 
+def _checksummed(line: str) -> str:
+    return line[:68] + str(catalog.tle_checksum(line))
+
+
+SLOW_LINE2 = _checksummed(LINE2[:52] + " 0.01000000" + LINE2[63:])  # 0.01 rev/day
+DAY_366_OF_2006 = _checksummed(LINE1[:18] + "06366.50000000" + LINE1[32:])
+DAY_366_OF_2004 = _checksummed(LINE1[:18] + "04366.50000000" + LINE1[32:])
+
 BAD = [
     ({"orbit.tle_line2": _bad(LINE2, 69, "5")},
      "orbit.tle_line2 = '2 06251 ", "column 69: checksum 5, but columns 1-68 give 4"),
@@ -152,6 +160,16 @@ BAD = [
      "stop.perigee_altitude_km = 400.0; expected at least 1 m below the initial perigee "
      "altitude 382.380 km",
      ""),
+    # issue 19: an empty line or a nonsense mean motion or epoch day
+    ({"orbit.tle_line1": ""}, "orbit.tle_line1 = ''; expected a TLE line of 69 characters",
+     "or null (not an empty string)"),
+    ({"orbit.tle_line1": None, "orbit.tle_line2": None, "orbit.omm_file": ""},
+     "orbit.omm_file = ''; expected a file path, or null", "not an empty string"),
+    ({"orbit.tle_line2": SLOW_LINE2}, "orbit.tle_line2 = '2 06251 ",
+     "perigee altitude is 902,095 km, expected at most 100000 km"),
+    ({"orbit.tle_line1": DAY_366_OF_2006}, "orbit.tle_line1 = '1 06251U",
+     "columns 21-32: epoch day of year 366.50000000 is out of range; expected "
+     "1 <= value < 366 (2006 has 365 days)"),
 ]
 
 
@@ -257,33 +275,6 @@ def test_overriding_the_element_set_takes_the_new_sets_epoch():
 
 
 # --- issue 19: nonsense element sets are one line, never a traceback or a default orbit -------
-
-def _checksummed(line: str) -> str:
-    return line[:68] + str(catalog.tle_checksum(line))
-
-
-SLOW_LINE2 = _checksummed(LINE2[:52] + " 0.01000000" + LINE2[63:])  # 0.01 rev/day
-DAY_366_OF_2006 = _checksummed(LINE1[:18] + "06366.50000000" + LINE1[32:])
-DAY_366_OF_2004 = _checksummed(LINE1[:18] + "04366.50000000" + LINE1[32:])
-
-
-@pytest.mark.parametrize("override, start, fragment", [
-    ({"orbit.tle_line1": ""}, "orbit.tle_line1 = ''; expected a TLE line of 69 characters",
-     "or null (not an empty string)"),
-    ({"orbit.tle_line1": None, "orbit.tle_line2": None, "orbit.omm_file": ""},
-     "orbit.omm_file = ''; expected a file path, or null", "not an empty string"),
-    ({"orbit.tle_line2": SLOW_LINE2}, "orbit.tle_line2 = '2 06251 ",
-     "perigee altitude is 902,095 km, expected at most 100000 km"),
-    ({"orbit.tle_line1": DAY_366_OF_2006}, "orbit.tle_line1 = '1 06251U",
-     "columns 21-32: epoch day of year 366.50000000 is out of range; expected "
-     "1 <= value < 366 (2006 has 365 days)"),
-], ids=["empty_tle_line", "empty_omm_file", "mean_motion_0.01", "day_366_of_2006"])
-def test_nonsense_tle_or_omm_key_refused_in_one_line(override, start, fragment):
-    with pytest.raises(ScenarioError) as info:
-        load_scenario(None, {**TLE, **override})
-    msg = str(info.value)
-    assert "\n" not in msg and msg.startswith(start) and fragment in msg, msg
-
 
 def test_day_366_of_a_leap_year_is_its_last_day():
     s = load_scenario(None, {**TLE, "orbit.tle_line1": DAY_366_OF_2004})
