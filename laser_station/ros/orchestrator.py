@@ -632,12 +632,27 @@ class _ForkedProc:
     def tail(self, lines: int = 3) -> str:
         return _tail(self.log_path, lines) or _tail(self.launcher.log_path, lines)
 
+    def lost(self) -> bool:
+        """The launcher ended without reporting this node's end: it may run on (its
+        parent's death is all it saw), and only its pid can tell."""
+        with self.launcher.changed:
+            return (self.launcher.ended and self.pid is not None
+                    and self.role not in self.launcher.codes)
+
+    def running(self) -> bool:
+        """The node's process is there (not ended, not a zombie): read from /proc."""
+        try:
+            stat = Path(f"/proc/{self.pid}/stat").read_text()
+        except OSError:
+            return False
+        return stat.rpartition(")")[2].split()[:1] != ["Z"]
+
     def signal(self, sig):
         pid = self.pid
-        if pid is not None and self.poll() is None:
+        if pid is not None and (self.poll() is None or self.lost()):
             try:
                 os.killpg(pid, sig)
-            except ProcessLookupError:
+            except (ProcessLookupError, PermissionError):
                 pass
 
     def close(self):
@@ -647,8 +662,16 @@ class _ForkedProc:
 def _stop_all(procs, launcher=None, grace_s: float = 10.0) -> dict:
     """SIGINT every node, then SIGKILL what is left after ``grace_s``; return exit codes.
 
-    A stopped process (SIGSTOP, a debugger) cannot act on SIGINT: it gets SIGCONT first.
+    A stopped process (SIGSTOP, a debugger) cannot act on SIGINT: it gets SIGCONT first,
+    the launcher too (stopped, it reports no node's end: the waits for them hung). A node
+    its killed launcher left running (it recorded on after the run's figures were read: a
+    summary of 290 steps from a bag of 405) is stopped by its pid and waited for.
     """
+    if launcher is not None and launcher.popen.poll() is None:
+        try:
+            os.kill(launcher.popen.pid, signal.SIGCONT)
+        except ProcessLookupError:
+            pass
     for p in procs:
         p.signal(signal.SIGCONT)
         p.signal(signal.SIGINT)
@@ -660,7 +683,16 @@ def _stop_all(procs, launcher=None, grace_s: float = 10.0) -> dict:
             p.wait(timeout=max(0.0, deadline - time.monotonic()))
         except subprocess.TimeoutExpired:
             p.signal(signal.SIGKILL)
-            p.wait()
+            try:
+                p.wait(timeout=5.0)
+            except subprocess.TimeoutExpired:
+                pass  # its launcher's report is lost: the launcher is killed below
+    for p in procs:
+        if getattr(p, "lost", lambda: False)():
+            while p.running() and time.monotonic() < deadline:
+                time.sleep(0.05)
+            if p.running():
+                p.signal(signal.SIGKILL)
     if launcher is not None:
         launcher.close()
     for p in procs:
@@ -956,6 +988,9 @@ def run(s: Scenario, out_dir: Path, *, domain_id: int | None = None, record: boo
                 if prop.poll() == 0:
                     break
                 raise RunError(_exit_error(prop, "propagator"))
+            if (prop is not None and monitor.finished() and prop.pid is not None
+                    and not getattr(prop, "running", lambda: True)()):
+                break  # it ended with its figures, unreported (a stopped launcher)
             for p in procs:
                 if p is not prop and p.poll() is not None:
                     raise RunError(_exit_error(p))

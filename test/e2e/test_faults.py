@@ -13,6 +13,7 @@ import subprocess
 import sys
 import time
 
+import procs  # test/procs.py
 import pytest
 
 from laser_station.ros import bag as report
@@ -161,6 +162,41 @@ def test_killed_recorder_leaves_a_readable_bag_and_a_summary(tmp_path, cli, stor
     assert again.sim_steps == summary["sim_steps"]
     res = report_cli(out / "bag", tmp_path / "rep")
     assert res.returncode == 0 and "not closed" in res.stderr, res.stderr
+
+
+def _launcher_of(pid: int) -> int:
+    """The pid of the node launcher the run ``pid`` started."""
+    end = time.monotonic() + 60.0
+    while time.monotonic() < end:
+        found = [c for c in procs.children(pid)
+                 if b"laser_station.ros.launcher" in procs.command_line(c)]
+        if found:
+            return found[0]
+        time.sleep(0.05)
+    raise AssertionError("no launcher")
+
+
+def test_a_stopped_or_killed_launcher_ends_the_run_with_a_summary_of_the_bag(tmp_path, cli):
+    """Issue 19: a SIGSTOPped launcher hung the orchestrator past 230 s after the run had
+    de-orbited (no summary, the launcher left stopped); after a SIGKILLed launcher the
+    summary said 290 steps and the bag 405 (its nodes recorded on after the figures were
+    read). Now: the run ends, summary.json and the bag agree on the steps, nothing left."""
+    for how, scenario in (("stop", SHORT), ("kill", LONG)):
+        out = tmp_path / how
+        proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in scenario), []), "--out",
+                   str(out), "--quiet", "--record", "all")
+        launcher = _launcher_of(proc.pid)
+        _wait_stepping(proc, out / "logs" / "propagator.log")
+        nodes = list(json.loads((out / "pids.json").read_text()).values())
+        os.kill(launcher, signal.SIGSTOP if how == "stop" else signal.SIGKILL)
+        _, err = proc.communicate(timeout=120)
+        assert "Traceback" not in err, err
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["sim_steps"] == report.result_from_bag(out / "bag").sim_steps, how
+        end = time.monotonic() + 10.0
+        while any(procs.running(p) for p in [launcher, *nodes]) and time.monotonic() < end:
+            time.sleep(0.1)
+        assert not [p for p in [launcher, *nodes] if procs.running(p)], how
 
 
 def _alive(pid: int) -> bool:
