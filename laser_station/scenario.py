@@ -193,8 +193,7 @@ class Atmosphere:
                     choices=("table", "exponential", "nrlmsis", "none"))
     # NRLMSIS's domain: outside these its daily global mean density stops decreasing with
     # height between 90 and 140 km at some Ap and season (no exponential band fits; f107 1000
-    # or 1e-9, or f107a 320 with f107 60, do); the Sun's flux has not left 60-400 sfu daily
-    # or passed 300 sfu as an 81-day mean since 1947.
+    # or 1e-9, or f107a 320 with f107 60, do; probed on 24 days of 2025 at Ap 0 and 400).
     f107_sfu: float = _p(None, "sfu", "nrlmsis: daily F10.7 solar flux (previous day)",
                          lo=60.0, hi=400.0, nullable=True, kind="float")
     f107a_sfu: float = _p(None, "sfu", "nrlmsis: 81-day average F10.7", lo=60.0, hi=300.0,
