@@ -46,7 +46,7 @@
 #      laser-station budget config/literature/phipps2012_lodr.yaml --range-km 1000 --elevation-deg 90
 # De-orbit: laser-station simulate config/literature/phipps2012_lodr.yaml   (the stepping
 #      engine and the graph step the pulsed laser; measured 2026-12-22: 4 engagements, the
-#      perigee at 200 km after 50.9 h, peak 931 K; docs/literature.md)
+#      perigee at 200 km after 50.9 h, peak 927 K; docs/literature.md)
 debris:
   shape: sphere                # [chosen] the source's shapes not read; a sphere has no attitude
   radius_m: 0.025               # [chosen] 5 cm diameter

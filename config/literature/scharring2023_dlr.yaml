@@ -38,7 +38,7 @@
 #      laser-station budget config/literature/scharring2023_dlr.yaml --range-km 1000 --elevation-deg 90
 # De-orbit: laser-station simulate config/literature/scharring2023_dlr.yaml   (the stepping
 #      engine and the graph step the pulsed laser; measured 2026-12-22: 4 engagements, the
-#      perigee at 200 km after 29.6 h, peak 931 K; docs/literature.md)
+#      perigee at 200 km after 29.6 h, peak 920 K; docs/literature.md)
 debris:
   shape: sphere                # [chosen] the source's shapes not read; a sphere has no attitude
   radius_m: 0.1                 # [chosen] 20 cm diameter, inside the [verified] 10-40 cm
