@@ -186,6 +186,10 @@ class Checker:
                 if self.sub.get_publisher_count() > 0 and \
                         self.state_pub.get_subscription_count() > 0:
                     self.spin(0.5)  # endpoint matching in both directions
+                    if proc.poll() is not None:  # it refused its scenario once it was built
+                        self.violation(f"the node exited with status {proc.poll()} before it "
+                                       "joined the graph")
+                        return False
                     return True
         missing = [f"a publisher on {self.out.name}"] if not \
             self.node.get_publishers_info_by_topic(self.out.name) else []
