@@ -170,11 +170,17 @@ class Checker:
         """Wait until the node publishes our output topic and subscribes to its inputs."""
         inputs = [contract.STATE.name] + ([contract.TRACK.name] if self.role == "laser" else [])
         end = time.monotonic() + start_timeout_s
+
+        def exited() -> bool:
+            if proc.poll() is None:
+                return False
+            self.violation(f"the node exited with status {proc.poll()} before it joined the "
+                           "graph")
+            return True
+
         while time.monotonic() < end:
             self.spin(0.1)
-            if proc.poll() is not None:
-                self.violation(f"the node exited with status {proc.poll()} before it joined "
-                               "the graph")
+            if exited():
                 return False
             infos = self.node.get_publishers_info_by_topic(self.out.name)
             if infos and all(self.node.count_subscribers(t) > 0 for t in inputs):
@@ -186,11 +192,7 @@ class Checker:
                 if self.sub.get_publisher_count() > 0 and \
                         self.state_pub.get_subscription_count() > 0:
                     self.spin(0.5)  # endpoint matching in both directions
-                    if proc.poll() is not None:  # it refused its scenario once it was built
-                        self.violation(f"the node exited with status {proc.poll()} before it "
-                                       "joined the graph")
-                        return False
-                    return True
+                    return not exited()  # it may refuse its scenario once it is built
         missing = [f"a publisher on {self.out.name}"] if not \
             self.node.get_publishers_info_by_topic(self.out.name) else []
         missing += [f"a subscriber on {t}" for t in inputs if self.node.count_subscribers(t) == 0]
