@@ -6,6 +6,7 @@ named in the run's one error line, not the laser that waits for it."""
 import json
 import os
 from pathlib import Path
+import re
 import shutil
 import signal
 import sqlite3  # noqa: F401 - the sqlite3 storage must exist for its case
@@ -587,15 +588,31 @@ def test_a_second_graph_on_the_domain_is_named_and_the_run_stopped(tmp_path, cli
 
 def test_a_cold_numba_cache_only_slows_the_start(tmp_path, cli):
     """Every kernel compiled anew (an empty NUMBA_CACHE_DIR: about 11 s of CPU before the
-    nodes exist): the run completes, exit 0; the silence watchdog counts from the connection."""
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    nodes exist): the run completes, exit 0; the silence watchdog counts from the connection.
+
+    And every kernel is compiled before the nodes join (issue 19: seven compiled 0.2-6.8 s
+    after stepping began): numba writes a kernel's index (.nbi) and data (.nbc) into the
+    cache as it compiles it, so no file of the cache, of any of the run's processes, may be
+    newer than the propagator's 'graph connected; stepping' line, which is logged once every
+    node is on the graph, before the first step. Both are the system clock (the file's a
+    coarse one, at most a tick behind: never later); a compile takes far longer than a tick."""
+    cache = tmp_path / "numba"
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache),
+               RCUTILS_CONSOLE_OUTPUT_FORMAT="[{severity}] [{time}] [{name}]: {message}")
     proc = cli("run", str(DEFAULT), *sum((["--set", x] for x in SHORT), []), "--out",
                str(tmp_path / "cold"), "--quiet",
                "--no-record", env=env)
     _, err = proc.communicate(timeout=240)
     assert proc.returncode == 0, err
     assert json.loads((tmp_path / "cold" / "summary.json").read_text())["deorbited"] is True
-    assert list((tmp_path / "numba").rglob("*.nbi"))  # it did compile into the empty cache
+    log = (tmp_path / "cold" / "logs" / "propagator.log").read_text(errors="replace")
+    joined = re.search(r"\[(\d+\.\d+)\] \[propagator\]: graph connected; stepping", log)
+    assert joined and "first step answered" in log, log
+    written = {f.name: f.stat().st_mtime for f in cache.rglob("*") if f.suffix in (".nbi", ".nbc")}
+    assert any(n.endswith(".nbi") for n in written)  # it did compile into the empty cache
+    late = {n: round(t - float(joined[1]), 3)
+            for n, t in sorted(written.items(), key=lambda kv: kv[1]) if t > float(joined[1])}
+    assert not late, f"compiled after the nodes joined (seconds after): {late}"
 
 
 def test_a_role_that_never_answers_is_named_not_taken_for_silence(tmp_path, cli):

@@ -187,6 +187,26 @@ def test_bad_files_are_one_line_errors(tmp_path, text, error):
     assert "\n" not in str(exc.value)
 
 
+@pytest.mark.parametrize("ap, f107, f107a, fragment", [
+    (3, 150, 1e6, "its f107a_sfu on the epoch day is 1e+06, expected a number, 60 <= value "
+                  "<= 300 sfu (as atmosphere.f107a_sfu: NRLMSIS's domain)"),
+    (1e9, 150, 150, "its ap on the epoch day is 1e+09"),
+    (3, -5, -5, "its f107_sfu on the epoch day is -5"),
+], ids=["f107a_1e6", "ap_1e9", "both_minus_5"])
+def test_a_file_past_nrlmsis_domain_on_the_epoch_day_is_one_line(tmp_path, ap, f107, f107a,
+                                                                 fragment):
+    """Issue 19: such a file's day ended in 'ValueError: ... no exponential band fits'."""
+    path = tmp_path / "sw.csv"
+    days = [f"2024-12-{d}" for d in range(28, 32)] + [f"2025-01-{d:02d}" for d in range(1, 11)]
+    path.write_text("DATE,AP_AVG,F10.7_OBS,F10.7_OBS_CENTER81\n"
+                    + "".join(f"{day},{ap},{f107},{f107a}\n" for day in days))
+    with pytest.raises(ScenarioError) as exc:
+        load_scenario(DEFAULT, [*FILE[:1], f"atmosphere.space_weather_file={path}"])
+    msg = str(exc.value)
+    assert msg.startswith(f"atmosphere.space_weather_file = {str(path)!r}; ") and fragment in msg
+    assert "\n" not in msg
+
+
 def test_cli_exits_2_with_one_line_for_a_bad_file(tmp_path):
     bad = tmp_path / "sw.csv"
     bad.write_text("DATE,AP_AVG\n2025-01-01,3\n")

@@ -112,6 +112,14 @@ def test_schema_lists_every_key():
      "debris.material = 'steel'; expected one of aluminium"),
     (["laser.model=pulsd"], "laser.model = 'pulsd'; expected one of intensity, pulsed"),
     (["atmosphere.model=nrlmsis"], "atmosphere.f107_sfu"),
+    # issue 19: past NRLMSIS's domain no exponential band fits ("ValueError"); a target past
+    # the pulsed model's 1000 m^2 was accepted
+    (["atmosphere.model=nrlmsis", "atmosphere.f107_sfu=1000", "atmosphere.f107a_sfu=150",
+      "atmosphere.ap=15"], "atmosphere.f107_sfu = 1000.0; expected a number, 60 <= value <= 400"),
+    (["atmosphere.model=nrlmsis", "atmosphere.f107_sfu=150", "atmosphere.f107a_sfu=310",
+      "atmosphere.ap=15"], "atmosphere.f107a_sfu = 310.0; expected a number, 60 <= value <= 300"),
+    (["laser.model=pulsed", "debris.mass_kg=1e5", "debris.radius_m=100"],
+     "debris.radius_m = 100.0; expected a target the pulsed laser model covers, at most 1000 m^2"),
 ])
 def test_bad_pulsed_or_nrlmsis_input_is_one_line_exit_2(tmp_path, command, sets, fragment):
     """The mistakes a new user makes with the pulsed laser and NRLMSIS: one line, exit 2,
@@ -183,6 +191,8 @@ def _one_error_line(capsys, code, want_code, *fragments):
     (["budget", str(DEFAULT), "--station", "nowhere", "--range-km", "500", "--elevation-deg",
       "45"], ["--station 'nowhere'; expected one of the scenario's stations: thesis_station"]),
     (["budget", str(NETWORK), "--station", "nowhere"], ["--station 'nowhere'", "metsahovi"]),
+    (["budget", str(DEFAULT), "--set", "debris.mass_kg=1e5", "--set", "debris.radius_m=100"],
+     ["debris.radius_m = 100.0", "at most 1000 m^2 mean projected area"]),
 ])
 def test_bad_flags_are_one_line_exit_2(tmp_path, capsys, monkeypatch, args, fragments):
     from laser_station import cli
