@@ -285,7 +285,7 @@ class TimeMaster:
             n = len(pol.models)
             self._coast = {
                 "hist": np.zeros(5), "hist_t": np.zeros(2, dtype=np.int64),
-                "hist_rest": np.zeros((2, 3)), "out": np.zeros(5), "hold_len": 10 + n,
+                "hist_rest": np.zeros((2, 3)), "out": np.zeros(5), "hold_len": 10 + 2 * n,
                 "values": np.zeros(2 * n + 1), "looks_at": None, "looks_of": None}
         self._observe()
 
@@ -478,16 +478,57 @@ class TimeMaster:
                             None if hist is None else (hist[0], hist[1], hist[2]), shape)
         if beams is not None and any(b is not None and (f[0] or f[1] or f[2])
                                      for b, f in zip(beams, laser_f)):
-            cap = min(cap, pol.fine_ns)  # a pulsed laser's scale is held over the step
+            # A pulsed laser's heating is held over the step, and its thermal limit looks one
+            # fine step ahead (TargetHeat.allows).
+            cap = min(cap, pol.fine_ns)
         cap = min(cap, pol.reach_ns(self._looks, y))
         cap = self._timer_cap(cap, [bool(f[0] or f[1] or f[2]) for f in laser_f])
         hold, parts = prop.hold(t_s, y, laser_f, kd, kd_rate, shape, rest, rest_rate)
         y1 = prop.step_held(t_s, y, cap, hold)
         if not math.isfinite(sum(y1.tolist())):
             return cap, y1, None, parts  # advance() reports the failed integration
+        rates = self._scale_rates(t_s, y, cap, y1, parts) if parts and pol.pulsed else None
+        if rates:
+            # The pulsed force follows its Cm E_int along the step (a chord from the step's
+            # start to its end): held at the start's, it was a first-order error, 0.81 m/s
+            # per second of step in 18.3 m/s on issue 19's 5 deg pass.
+            hold, parts = prop.hold(t_s, y, laser_f, kd, kd_rate, shape, rest, rest_rate,
+                                    rates)
+            y1 = prop.step_held(t_s, y, cap, hold)
+            if not math.isfinite(sum(y1.tolist())):
+                return cap, y1, None, parts
         seen, v0 = self._start_values()
         end = self._values((t_ns + cap) / NS_PER_S, y1, seen)
         return self._landed(t_s, t_ns, y, hold, parts, seen, v0, cap, y1, end)
+
+    def _scale_rates(self, t_s: float, y: np.ndarray, dt_ns: int, y1: np.ndarray,
+                     parts) -> dict:
+        """{station: d(scale)/dt (m/s^3 per unit (G/m) k)} of each firing pulsed laser over the
+        step [t_s, t_s + dt_ns] from y to y1 (the end under the held scale): the change of
+        ``PulsedLimits.scale_m_s2`` (the controller's arithmetic: fluence, Cm, intercepted
+        energy) from the start to the end, over the step.
+
+        The end's geometry is that of the step with the scale held: the laser's own change
+        over the step moves the target by millimetres, a part in 1e9 of the range. A station
+        whose force is not the model's at the start (another laser node's, a plugin) keeps
+        its force held."""
+        pulsed = self.propagator.step_policy.pulsed
+        dt_s = dt_ns / NS_PER_S
+        t1_s = (self.t_ns + dt_ns) / NS_PER_S
+        rates = {}
+        for j, sj, *_ in parts:
+            limits = pulsed[j]
+            if limits is None:
+                continue
+            s0 = limits.scale_m_s2(t_s, y)
+            # The same arithmetic as the controller's force, through the hold's projection:
+            # equal to rounding (1e-15 relative) when the force is the model's.
+            if s0 is None or not abs(s0 - sj) <= 1e-9 * abs(sj):
+                continue
+            s1 = limits.scale_m_s2(t1_s, y1)
+            if s1 is not None:
+                rates[j] = (s1 - s0) / dt_s
+        return rates
 
     def _pulsed_in_view(self) -> bool:
         """A station with a pulsed laser sees the debris: its limits are events

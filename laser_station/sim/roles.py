@@ -221,6 +221,20 @@ class PulsedLimits:
             t_K + max(heat.rate_K_s(t_K, power_W), 0.0) * self.fine_step_s)
         return [fluence, margin_K if margin_K > 0.0 else min(margin_K, -5e-324)]
 
+    def scale_m_s2(self, t_s: float, y: np.ndarray) -> float | None:
+        """The pulse train's force per unit of its direction at (t_s, y (6,)): ``f_rep Cm
+        E_int / A_proj`` (N/m^2), so that ``F / m = scale (G/m) k`` (``PulsedLaser.force_N``;
+        the ``s_j`` of :meth:`Propagator.hold`), by the controller's arithmetic (as
+        :meth:`margins`); None below epsilon, where the controller does not fire."""
+        los = fast.line_of_sight(t_s, y, self.model)[0:3]
+        z = float(np.linalg.norm(los))
+        el = los_elevation_rad(self.rotation, self.up_ecef, t_s, los)
+        if not el >= self.model.min_elevation_rad:
+            return None
+        fig = self.laser.at(z, el)
+        return (self.laser.repetition_rate_Hz * fig.coupling_N_s_J
+                * (fig.intercepted_energy_J / self.laser.target_area_m2))
+
 
 @dataclass
 class PulsedLaserController:
@@ -529,24 +543,28 @@ class Propagator:
         return f, shape, np.array([ax - f * dx, ay - f * dy, az - f * dz]), size
 
     def hold(self, t_s: float, y: np.ndarray, laser_N, kd: float, kd_rate: float, shape: float,
-             rest_m_s2: np.ndarray, rest_rate_m_s3: np.ndarray) -> tuple[np.ndarray, list]:
+             rest_m_s2: np.ndarray, rest_rate_m_s3: np.ndarray,
+             scale_rates=None) -> tuple[np.ndarray, list]:
         """The ``events`` policy's hold over the step from (t_s, y) (``fast.propagate_held_los``).
 
         Each station's laser force F_j is split into a scale along its line of sight through
         the target's area matrix, s_j = F_j . u_j / |u_j|^2 with u_j = (G/m) k_j(t_s), which
         follows k_j(t) over the step (exact for the intensity model's F = Cm I G k with a
-        constant Cm I), and the rest F_j / m - s_j u_j, held; the other forces (drag and any
+        constant Cm I), and the rest F_j / m - s_j u_j, held; the scale changes at the rate
+        ``scale_rates[j]`` (1/s times s_j's unit; a pulsed laser's Cm E_int changes along the
+        pass, ``TimeMaster._scale_rates``), else it is held. The other forces (drag and any
         extra) as :meth:`drag_split` gives them, each part held to first order: the drag
         part's f + df/dt (t - t_s) times its shape at the current state, rest + d(rest)/dt
         (t - t_s).
 
         Returns
         -------
-        (hold array, laser parts): the parts, (j, s_j, rest_j m/s^2) of each firing station,
-        give :meth:`laser_at` the held forces at any later state.
+        (hold array, laser parts): the parts, (j, s_j, rest_j m/s^2, ds_j/dt, t_s) of each
+        firing station, give :meth:`laser_at` the held forces at any later state.
         """
         m = self.mass_kg
-        h = np.zeros(10 + len(laser_N))
+        n = len(laser_N)
+        h = np.zeros(10 + 2 * n)
         h[7], h[8], h[9] = kd, kd_rate, shape
         acc = rest_m_s2
         parts = []
@@ -557,9 +575,11 @@ class Propagator:
             uu = float(u @ u)
             a = f / m
             sj = float(a @ u) / uu if uu > 0.0 else 0.0
+            rate = scale_rates.get(j, 0.0) if scale_rates else 0.0
             h[10 + j] = sj
+            h[10 + n + j] = rate
             acc = acc + (a - sj * u)
-            parts.append((j, sj, a - sj * u))
+            parts.append((j, sj, a - sj * u, rate, t_s))
         h[0:3] = acc
         h[3:6] = rest_rate_m_s3
         h[6] = t_s
@@ -574,8 +594,8 @@ class Propagator:
         """Each of ``n`` stations' held laser force (N) at (t_s, y), as :meth:`hold`'s
         ``parts`` hold it (zero for a station that does not fire)."""
         out = [_ZERO3] * n
-        for j, sj, rest in parts:
-            out[j] = self.mass_kg * (sj * self._u(t_s, y, j) + rest)
+        for j, sj, rest, rate, t0_s in parts:
+            out[j] = self.mass_kg * ((sj + rate * (t_s - t0_s)) * self._u(t_s, y, j) + rest)
         return out
 
     def step_held(self, t_s: float, y: np.ndarray, dt_ns: int, hold: np.ndarray) -> np.ndarray:

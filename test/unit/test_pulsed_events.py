@@ -9,6 +9,9 @@ These tests hold the events policy to the fixed one, and each located engagement
 crossing found independently: the state from the reference DOP853 integrator (gravity and
 drag; no laser acts before an engagement, and over the last half-second step of one it moves
 the target by millimetres), the numpy look angles, ``PulsedLaser.at`` and ``TargetHeat``.
+The 5 deg engagement's delta-v is held to a continuous integration of the same forces (scipy's
+DOP853, the pulsed force at every instant): the events policy held the pulsed force's scale
+over each step, 2.2 % short; its hold now follows the scale's change along the step.
 """
 
 import copy
@@ -16,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
 from laser_station.physics import fast
 from laser_station.physics.frames import look_angles
@@ -75,12 +79,13 @@ def test_the_events_policy_fires_as_the_fixed_one(mask_deg, fine_step_s):
     """Issue 19: masks 0 and 5 deg never fired with the events policy; the fixed policy's
     half-second steps find the window above the threshold.
 
-    Both policies hold a pulsed force over each firing step of at most ``fine_step_s``: a
-    first-order error in the delta-v, 0.81 m/s per second of step here (the events run
-    converges as 17.904, 18.226, 18.266, 18.291 m/s at 0.5, 0.1, 0.05, 0.02 s, the fixed run
-    to 18.307 at 0.005 s), which the fixed policy's start up to one step late (further into a
-    rising fluence) partly offsets: at the default 0.5 s the two differ by 2.5 %. The delta-v
-    is compared at 0.05 s steps, where that error is 0.2 %; the counts at both.
+    The same engagement count and delta-v within 1 % (the issue's bound) at both steps. The
+    fixed policy holds the pulsed force over each step (a first-order error, 0.81 m/s per
+    second of step in 18.3 m/s, partly offset by its start up to a step late into a rising
+    fluence) and ends on its step grid: 0.3 % from the events run at 0.5 s for masks 0 and 5,
+    0.8-0.9 % at 30 deg, where the engagement ends at culmination (6.0 s on against 5.955 s).
+    The events run's hold follows the scale along each step (18.3086, 18.3069 m/s at 0.5 and
+    0.05 s; it held the scale, 17.904 and 18.266, before).
     """
     sets = ISSUE_19 + [f"laser.min_elevation_deg={mask_deg}",
                        f"integrator.fine_step_s={fine_step_s}"]
@@ -91,8 +96,86 @@ def test_the_events_policy_fires_as_the_fixed_one(mask_deg, fine_step_s):
     # the same engagement, its start within one fixed step
     assert 0.0 <= fx.engagement_intervals_s[0][0] - ev.engagement_intervals_s[0][0] \
         <= fine_step_s
-    if fine_step_s <= 0.05:
-        assert ev.delta_v_laser_m_s == pytest.approx(fx.delta_v_laser_m_s, rel=0.01)
+    assert ev.delta_v_laser_m_s == pytest.approx(fx.delta_v_laser_m_s, rel=0.01)
+
+
+def _continuous_delta_v_m_s(s, t0_s: float, t1_s: float) -> float:
+    """The laser delta-v (integral of |F| / m, m/s) of firing from t0_s to t1_s, the forces
+    integrated continuously: gravity and drag from the compiled model, the pulsed force at
+    every instant from the numpy look angles and ``PulsedLaser.at`` / ``force_N`` (scipy's
+    DOP853), from the state at t0_s (no laser acts before the engagement)."""
+    model = assembly.force_model(s)
+    laser, G_m2, m = assembly.pulsed_laser(s), assembly.area_matrix_m2(s), s.debris.mass_kg
+    site, rotation = assembly.site(s), assembly.earth_rotation(s)
+
+    def rhs(t, z):
+        y = z[:6]
+        g, d, _ = fast.accel_components(t, y, model, firing=False)
+        la = look_angles(y[:3], y[3:], site, rotation, t)
+        los = np.asarray(la.los_eci_m, dtype=float)
+        pulse = laser.at(float(la.range_m), float(la.elevation_rad))
+        a_laser = laser.force_N(pulse, G_m2, los / np.linalg.norm(los)) / m
+        return np.concatenate((y[3:], g + d + a_laser, [np.linalg.norm(a_laser)]))
+
+    y0 = _state_at(s, 0.0, assembly.initial_state(s), t0_s)
+    sol = solve_ivp(rhs, (t0_s, t1_s), np.concatenate((y0, [0.0])), method="DOP853",
+                    rtol=1e-11, atol=1e-9)
+    assert sol.success
+    return float(sol.y[6, -1])
+
+
+def test_the_5_deg_pass_has_the_delta_v_of_a_continuous_integration():
+    """Issue 19's reproducer at the default steps: the events and fixed policies fire the same
+    single engagement, within 1 % of each other, and each within 1 % of the same engagement
+    integrated continuously (from the located threshold crossing, the 30 s engagement limit).
+
+    Measured: reference 18.30687 m/s (rtol 1e-8 to 1e-12 agree to 1e-11 relative); events
+    18.30859 (+0.009 %; 17.90399, -2.2 %, with the scale held over each 0.5 s step, the issue's
+    2.5 % against fixed); fixed 18.35906 (+0.28 %), converging to the reference as its step
+    shrinks (18.30614 at 0.002 s). The events run's own bound, 1e-3, is what a hold that
+    follows the force to first order leaves over 0.5 s steps (9.4e-5 measured), and 20 times
+    less than the zero-order hold's error.
+    """
+    s = load_scenario(DEFAULT, ISSUE_19)
+    ev = engine.simulate(s, record=False)
+    fx = engine.simulate(load_scenario(DEFAULT, ISSUE_19 + ["integrator.policy=fixed"]),
+                         record=False)
+    assert ev.engagements == fx.engagements == 1
+    t0_s, t1_s = ev.engagement_intervals_s[0]
+    assert t1_s - t0_s == pytest.approx(s.laser.max_engagement_s, abs=1e-9)
+    ref = _continuous_delta_v_m_s(s, t0_s, t1_s)
+    assert ev.delta_v_laser_m_s == pytest.approx(fx.delta_v_laser_m_s, rel=0.01)
+    assert fx.delta_v_laser_m_s == pytest.approx(ref, rel=0.01)
+    assert ev.delta_v_laser_m_s == pytest.approx(ref, rel=1e-3)
+
+
+def test_the_held_scale_follows_its_rate():
+    """``propagate_held_los`` applies each station's scale rate: one 0.5 s step with the
+    scale s0 + rate (t - t0) along the line of sight against scipy's DOP853 of the same
+    acceleration. The rate moves the target by about 2 mm here (rate (G/m) dt^3 / 6); the two
+    integrations agree to 1e-6 m (the held kernel's atol and scipy's at rtol 1e-12)."""
+    s = load_scenario(DEFAULT, ISSUE_19)
+    prop = assembly.make_propagator(s)
+    model = assembly.force_model(s)
+    t0_s, dt_s, s0, rate = 483.2, 0.5, 20.0, 2.0
+    y0 = _state_at(s, 0.0, assembly.initial_state(s), t0_s)
+    hold = np.zeros(12)
+    hold[6], hold[7], hold[9] = t0_s, 1.0, 1.0  # the model's own drag, ratio 1
+    hold[10], hold[11] = s0, rate
+
+    def rhs(t, y):
+        g, d, _ = fast.accel_components(t, y, model, firing=False)
+        los = fast.line_of_sight(t, y, model)[0:3]
+        u = prop.gain_m2_kg[0] @ (los / np.linalg.norm(los))
+        return np.concatenate((y[3:], g + d + (s0 + rate * (t - t0_s)) * u))
+
+    sol = solve_ivp(rhs, (t0_s, t0_s + dt_s), y0, method="DOP853", rtol=1e-12, atol=1e-9)
+    y1 = fast.propagate_held_los(t0_s, y0, dt_s, hold, prop.hold_network)
+    assert np.max(np.abs(y1[:3] - sol.y[:3, -1])) < 1e-6
+    held = hold.copy()
+    held[11] = 0.0
+    y_held = fast.propagate_held_los(t0_s, y0, dt_s, held, prop.hold_network)
+    assert np.linalg.norm(y1[:3] - y_held[:3]) > 1e-3
 
 
 @pytest.mark.parametrize("mask_deg", [0.0, 5.0])

@@ -31,8 +31,8 @@ Force model (eci, SI), the sum of
 ``_rhs`` is the right-hand side both integrators call: in ``_MODE_HELD`` (the per-step
 propagator, ``held.py``) gravity plus a held acceleration on a (6,) state, in
 ``_MODE_HELD_LOS`` (the lockstep's hold, ``held.propagate_held_los``) gravity plus a held
-acceleration with a held rate plus each firing station's laser with a held scale along its
-current line of sight, in ``_MODE_FULL``
+acceleration with a held rate plus each firing station's laser with a held scale (and its
+rate) along its current line of sight, in ``_MODE_FULL``
 (the reference integrator, ``events.py``) every force on the reference state
 (``model.state_size``): component 6 integrates |a_l| (the delta-v of the summed recoil, as the
 stepping engine's ledger counts it) and, with more than one station, component 7 + j integrates
@@ -76,7 +76,8 @@ _MODE_HELD = 0
 _MODE_FULL = 1
 _MODE_HELD_LOS = 2
 # The layout of ``a_held`` in _MODE_HELD_LOS: a held acceleration, its rate, the step's start
-# time, then one laser scale per station (``held.propagate_held_los``).
+# time, the drag ratio, its rate and form, then one laser scale per station and after them
+# each scale's rate (``held.propagate_held_los``).
 _H_ACC = 0
 _H_RATE = 3
 _H_T0 = 6
@@ -233,8 +234,8 @@ def _rhs(mode, t, y, P, fire, a_held, out):
     if mode == _MODE_HELD_LOS:
         # The lockstep's hold (held.py): a_held + rate (t - t0); a drag term f = kd + kd_rate
         # (t - t0) times the model's drag (shape 1) or times -|v_rel| v_rel (shape 0); and
-        # each station j's laser s_j (G/m)_j k_j(t) following its line of sight (the gains
-        # of P are G/m).
+        # each station j's laser (s_j + ds_j/dt (t - t0)) (G/m)_j k_j(t) following its line
+        # of sight (the gains of P are G/m).
         tau = t - a_held[_H_T0]
         f = a_held[_H_KD] + a_held[_H_KD_RATE] * tau
         if a_held[_H_SHAPE] != 0.0:
@@ -257,9 +258,11 @@ def _rhs(mode, t, y, P, fire, a_held, out):
         ay += a_held[_H_ACC + 1] + a_held[_H_RATE + 1] * tau
         az += a_held[_H_ACC + 2] + a_held[_H_RATE + 2] * tau
         length = _model_length(P)
-        for j in range(a_held.shape[0] - _H_SCALE):
+        n = (a_held.shape[0] - _H_SCALE) // 2
+        for j in range(n):
             sj = a_held[_H_SCALE + j]
             if sj != 0.0:
+                sj += a_held[_H_SCALE + n + j] * tau
                 lx, ly, lz = _laser(t, x, yy, z, P, j * length)
                 ax += sj * lx
                 ay += sj * ly

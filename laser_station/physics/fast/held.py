@@ -106,7 +106,8 @@ def propagate_held(y0: np.ndarray, dt_s: float, a_held_m_s2: np.ndarray,
 def propagate_held_los(t0_s: float, y0: np.ndarray, dt_s: float, hold: np.ndarray,
                        network) -> np.ndarray:
     """State after ``dt_s`` under gravity (+ J2), a held acceleration with a held rate, and
-    each station's laser along its current line of sight (the lockstep's hold).
+    each station's laser along its current line of sight with a scale of held rate (the
+    lockstep's hold).
 
     Parameters
     ----------
@@ -114,14 +115,15 @@ def propagate_held_los(t0_s: float, y0: np.ndarray, dt_s: float, hold: np.ndarra
         Time of ``y0`` (the stations' geometry depends on it).
     y0 : (6,) float64 ndarray, m and m/s
     dt_s : float, s
-    hold : (10 + n,) float64 ndarray
-        ``[a (3) m/s^2, da/dt (3) m/s^3, t0_s, f, df/dt, shape, s_0 .. s_{n-1}]``: the
-        acceleration is ``a + da/dt (t - t0) + (f + df/dt (t - t0)) D(t) + sum_j s_j (G/m)_j
-        k_j(t)``. With shape 1, D is the model's own drag acceleration at the current state
-        (its table density, ``forces._drag``) and f a ratio; with shape 0, D = -|v_rel| v_rel,
-        v_rel the velocity relative to the atmosphere, and f is kd (1/m). k_j is the unit
-        line of sight from station j to the debris at t, (G/m)_j the gain of station j in
-        ``network``.
+    hold : (10 + 2 n,) float64 ndarray
+        ``[a (3) m/s^2, da/dt (3) m/s^3, t0_s, f, df/dt, shape, s_0 .. s_{n-1}, ds_0/dt ..
+        ds_{n-1}/dt]``: the acceleration is ``a + da/dt (t - t0) + (f + df/dt (t - t0)) D(t)
+        + sum_j (s_j + ds_j/dt (t - t0)) (G/m)_j k_j(t)`` (a station with s_j = 0 does not
+        fire: its rate is not read). With shape 1, D is the model's own drag acceleration at
+        the current state (its table density, ``forces._drag``) and f a ratio; with shape 0,
+        D = -|v_rel| v_rel, v_rel the velocity relative to the atmosphere, and f is kd (1/m).
+        k_j is the unit line of sight from station j to the debris at t, (G/m)_j the gain of
+        station j in ``network``.
     network : ForceModel, StationNetwork or packed array
         The stations in order, each with ``laser_gain_m_s2`` = its target's G / m (m^2/kg).
 

@@ -211,8 +211,8 @@ def plan_coast(t_ns: int, t_s: float, y: np.ndarray, other_N: np.ndarray, mass_k
     drag_rtol : float
     out : (5,) float64
         Filled with the drag ratio f (or kd, 1/m), its form, and the rest (m/s^2).
-    hold : (10 + n,) float64
-        Filled with the ``propagate_held_los`` hold.
+    hold : (10 + 2 n,) float64
+        Filled with the ``propagate_held_los`` hold (every laser scale and rate zero).
     """
     return int(_plan(t_ns, t_s, y, other_N, mass_kg, P, hist, hist_t, hist_rest, looks,
                      sin_eps, cap0_ns, coarse_ns, min_ns, max_ns, drag_rtol,
