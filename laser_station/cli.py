@@ -452,6 +452,8 @@ def _study_held(args, release) -> int:
             raise sweep.StudyError("--replace needs --graph (the in-process engine has no "
                                    "nodes to replace)")
         replace = _replace_commands(args.replace)
+        if args.engine == "dask" and args.address is not None:
+            sweep.check_dask_address(args.address)  # malformed: exit 2, before the scenario
         base = sweep.base_of(args.scenario, args.overrides)
         flag = "--grid" if args.command == "sweep" else "--vary"
         sweep.check_runs(base, runs, flag)

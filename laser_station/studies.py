@@ -56,6 +56,10 @@ INTERRUPTED = "interrupted"
 #: Seconds a pool's workers get to end their runs after a stop (their warm graphs stop their
 #: nodes: up to 10 s each), then again to exit; what is left then is killed.
 STOP_GRACE_S = 30.0
+#: Seconds the Dask scheduler at ``--address`` gets to answer (connect, handshake, identity).
+DASK_ANSWER_S = 10.0
+#: The ``--address`` schemes of a scheduler on another process: Dask's HOST:PORT comms.
+DASK_SCHEMES = ("tcp", "tls", "ws", "wss")
 
 
 class StudyError(ValueError):
@@ -510,16 +514,105 @@ def connect_dask(address: str | None, workers: int | None = None):
     except ImportError:
         raise StudyError("--engine dask needs the 'distributed' package "
                          "(pip install -r requirements.txt)") from None
-    if not address:
+    if address is None:
         cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                                processes=True, dashboard_address=None, host="127.0.0.1")
         return Client(cluster)
+    check_dask_address(address)
+    ask_dask_scheduler(address)
     try:
-        return Client(address, timeout="10s")
-    except (OSError, TimeoutError, ValueError) as exc:
+        return Client(address, timeout=f"{DASK_ANSWER_S:g}s")
+    except (OSError, ValueError) as exc:  # gone since it answered
         raise StudyError(f"--address {cut_text(address)!r}: no Dask scheduler answered within "
-                         f"10 s ({type(exc).__name__}: {cut_text(exc)})",
+                         f"{DASK_ANSWER_S:g} s ({type(exc).__name__}: {cut_text(exc)})",
                          exit_code=1) from None
+
+
+def check_dask_address(address: str) -> None:
+    """StudyError (exit 2) unless ``address`` is a scheduler address this command can dial:
+    ``SCHEME://HOST:PORT`` (or ``HOST:PORT``, tcp) of a scheme in :data:`DASK_SCHEMES`."""
+    from distributed.comm.addressing import get_address_host_port, parse_address
+    expected = "expected SCHEME://HOST:PORT, e.g. tcp://10.0.0.5:8786"
+    try:
+        scheme, _ = parse_address(address)
+        host, port = get_address_host_port(address)
+    except (TypeError, ValueError) as exc:
+        raise StudyError(f"--address {cut_text(address)!r}: {cut_text(exc)}; {expected}") from None
+    if scheme not in DASK_SCHEMES or not host or not 1 <= port <= 65535:
+        raise StudyError(f"--address {cut_text(address)!r}: {expected} (scheme "
+                         f"{'/'.join(DASK_SCHEMES)}, port 1-65535)")
+
+
+def ask_dask_scheduler(address: str, timeout_s: float | None = None) -> dict:
+    """The identity of the Dask scheduler at ``address``; StudyError (exit 1) naming the
+    address unless a scheduler gives it within ``timeout_s`` (:data:`DASK_ANSWER_S`).
+
+    ``distributed.Client(address, timeout=...)`` bounds only the TCP connect: its handshake
+    read waits for ever (dask/distributed#7698 took it out of the timeout), so an HTTP server
+    at the address hung a study for good, and the first 8 bytes of an HTTP reply read as a
+    frame length ("HTTP/1.1" = 3.5e18) raised numpy's ArrayMemoryError of 3.07 EiB. This asks
+    once, connect, handshake and ``identity`` under one deadline, on an event loop of its own
+    (in a thread: the caller's may be running).
+    """
+    import asyncio
+    import threading
+
+    from distributed.comm import connect
+    from distributed.comm.core import CommClosedError
+    from distributed.security import Security
+
+    timeout_s = DASK_ANSWER_S if timeout_s is None else timeout_s
+    where = f"--address {cut_text(address)!r}"
+    args = Security().get_connection_args("client")
+    got = {}
+
+    async def ask():
+        comm = await connect(address, timeout=timeout_s, **args)
+        try:
+            # No n_workers=0: a worker's identity takes no argument (and logs a traceback).
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    def asking():
+        try:
+            got["answer"] = asyncio.run(asyncio.wait_for(ask(), timeout_s))
+        except BaseException as exc:  # handed to the caller's thread
+            got["error"] = exc
+
+    thread = threading.Thread(target=asking, name="ask-dask-scheduler", daemon=True)
+    thread.start()
+    thread.join(timeout_s + 5.0)  # the deadline is the loop's; this only guards a stuck loop
+    exc = got.get("error", None if "answer" in got else TimeoutError())
+    no_answer = f"{where}: no Dask scheduler answered within {timeout_s:g} s"
+    if isinstance(exc, TimeoutError):  # before OSError: its subclass
+        raise StudyError(f"{no_answer} (no Dask handshake came back: not a Dask scheduler, or "
+                         "one too busy to answer)", exit_code=1)
+    if isinstance(exc, CommClosedError):  # connect retries its own: this is the handshake's
+        raise StudyError(f"{where}: closed the connection without a Dask handshake: not a Dask "
+                         "scheduler", exit_code=1)
+    if isinstance(exc, OSError):
+        cause = f": {cut_text(exc.__cause__, 80)}" if exc.__cause__ else ""
+        raise StudyError(f"{no_answer} ({cut_text(exc, 100)}{cause})", exit_code=1)
+    if isinstance(exc, MemoryError):  # its first bytes read as a message's length
+        raise StudyError(f"{where}: answered, but not in Dask's protocol (its reply read as a "
+                         "message length asks for more memory than there is): not a Dask "
+                         "scheduler", exit_code=1)
+    if isinstance(exc, Exception):
+        raise StudyError(f"{where}: answered, but not in Dask's protocol: not a Dask scheduler "
+                         f"({type(exc).__name__}: {cut_text(exc, 80)})", exit_code=1)
+    if exc is not None:
+        raise exc
+    answer = got["answer"]
+    kind = answer.get("type") if isinstance(answer, dict) else None
+    if kind != "Scheduler":
+        theirs = answer.get("scheduler") if isinstance(answer, dict) else None
+        hint = (f"its scheduler is {cut_text(theirs, 80)}" if isinstance(theirs, str) else
+                "give the scheduler's address (port 8786 by default)")
+        raise StudyError(f"{where}: a Dask {cut_text(kind or 'peer', 40)} answered, not a "
+                         f"scheduler: {hint}", exit_code=1)
+    return answer
 
 
 def write_results(path: Path, keys, runs, outcomes) -> Path:
