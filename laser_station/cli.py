@@ -261,11 +261,19 @@ def _check_domain_id(domain_id, flag: str = "--domain-id") -> None:
 def _check_out_dir(path, flag: str = "--out") -> None:
     """``path`` is a folder this process can write in, or can be made: a one-line
     ScenarioError before anything runs otherwise (nothing is left behind by the check)."""
-    import tempfile
-
     if path is None:
         return
-    path = Path(path)
+    try:  # a name too long for the file system: an OSError from the first look at it
+        _check_out_dir_at(Path(path), flag)
+    except OSError as exc:
+        raise ScenarioError(f"{flag} {cut_text(str(path))} cannot be written "
+                            f"({exc.strerror or exc}); expected a folder this user can write "
+                            "in") from None
+
+
+def _check_out_dir_at(path: Path, flag: str) -> None:
+    import tempfile
+
     shown = cut_text(str(path))
     if path.exists() and not path.is_dir():
         raise ScenarioError(f"{flag} {shown} is a file; expected a folder (a new one, or one "
@@ -286,9 +294,17 @@ def _check_out_dir(path, flag: str = "--out") -> None:
 def _csv_target(path, flag: str = "--csv"):
     """Open a temporary file beside ``path`` for its rows (renamed onto it once written, so
     that nothing half-written is left); a one-line ScenarioError if ``path`` cannot be one."""
+    try:  # a name too long for the file system: an OSError from the first look at it
+        return _csv_target_at(Path(path), flag)
+    except OSError as exc:
+        raise ScenarioError(f"{flag} {cut_text(str(path))} cannot be written "
+                            f"({exc.strerror or exc}); expected a file path in a folder this "
+                            "user can write in") from None
+
+
+def _csv_target_at(path: Path, flag: str):
     import tempfile
 
-    path = Path(path)
     shown = cut_text(str(path))
     if path.is_dir():
         raise ScenarioError(f"{flag} {shown} is a folder; expected a file path")
@@ -308,6 +324,17 @@ def _csv_target(path, flag: str = "--csv"):
     except OSError as exc:
         raise ScenarioError(f"{flag} {shown} cannot be written ({exc.strerror or exc}); "
                             "expected a file path in a folder this user can write in") from None
+
+
+def _check_roles(scenario, roles) -> None:
+    """``--replace``/``--external`` role names the scenario's graph has room for (a ROS name,
+    or STATION/tracker, STATION/laser of its network); a one-line ScenarioError otherwise (a
+    name such as ``../x`` would put the role's log outside the run's folder)."""
+    from laser_station.ros import orchestrator
+    try:
+        orchestrator.expand_roles(scenario, list(roles))
+    except orchestrator.RunError as exc:
+        raise ScenarioError(str(exc)) from None
 
 
 def _replace_commands(items) -> dict:
@@ -455,6 +482,8 @@ def _study_held(args, release) -> int:
         if args.engine == "dask" and args.address is not None:
             sweep.check_dask_address(args.address)  # malformed: exit 2, before the scenario
         base = sweep.base_of(args.scenario, args.overrides)
+        if replace:  # as `run` refuses them (every run would fail with it, said nowhere)
+            _check_roles(load_scenario(base), replace)
         flag = "--grid" if args.command == "sweep" else "--vary"
         sweep.check_runs(base, runs, flag)
         _check_out_dir(args.out or Path("runs"), "--out" if args.out else "the output folder")
@@ -528,6 +557,10 @@ def _study_written(args, sweep, out_dir, keys, runs, outcomes, jobs, workers, wa
         for i in failed[:5]:
             print(f"  run {i} ({', '.join(sweep.overrides_of(runs[i]))}): "
                   f"{outcomes[i]['error']}", file=sys.stderr)
+    elif failed and not stopped:  # quiet, yet a study that fails says why in its one line
+        i = failed[0]
+        _error(f"{len(failed)} of {len(jobs)} runs failed ({csv_path}'s error column); run "
+               f"{i} ({', '.join(sweep.overrides_of(runs[i]))}): {outcomes[i]['error']}")
     if stopped:  # the last line: the study did not end by itself
         print(f"laser-station: interrupted: {len(jobs) - len(stopped)} of {len(jobs)} runs "
               f"done ({csv_path}: the others' error is '{sweep.INTERRUPTED}')",
@@ -612,10 +645,7 @@ def _run_held(args) -> int:
     for role in [*replace, *args.external]:
         if is_force_role(role):
             extra.append(f"{role}/force")
-    try:
-        orchestrator.expand_roles(scenario, list(replace) + list(args.external))
-    except orchestrator.RunError as exc:
-        raise ScenarioError(str(exc)) from None
+    _check_roles(scenario, list(replace) + list(args.external))
     _check_domain_id(args.domain_id)
     _check_out_dir(args.out or Path("runs"), "--out" if args.out else "the output folder")
     out_dir = args.out or results.new_run_dir("runs", "run")
@@ -742,8 +772,10 @@ def _budget(args) -> int:
         raise ScenarioError("--range-km and --elevation-deg go together (or neither: along "
                             "the first pass)")
     if args.range_km is not None:
-        if not (math.isfinite(args.range_km) and 0.0 < args.range_km <= 1.0e5):
-            raise ScenarioError(f"--range-km {args.range_km!r}; expected 0 < value <= 1e5 km")
+        # At least a metre: at 1e-300 km the spot's area underflowed to 0 (ZeroDivisionError).
+        if not (math.isfinite(args.range_km) and 1.0e-3 <= args.range_km <= 1.0e5):
+            raise ScenarioError(f"--range-km {args.range_km!r}; expected 0 < value <= 1e5 km "
+                                "(and at least 0.001 km)")
         if not (math.isfinite(args.elevation_deg) and 0.0 < args.elevation_deg <= 90.0):
             raise ScenarioError(f"--elevation-deg {args.elevation_deg!r}; expected "
                                 "0 < value <= 90 deg")

@@ -849,12 +849,16 @@ def _catalog_orbit(s: Scenario, given: set[str]) -> tuple[Scenario, float]:
         raise ScenarioError(f"orbit.epoch_utc = {_short(epoch)}; {cut_text(str(exc))}") from None
     rp_m, _ = perigee_apogee_radius_m(y0[:3], y0[3:])
     hp_km = (float(rp_m) - 6378.137e3) / 1e3
-    hi_km = _METADATA["orbit.altitude_km"]["hi"]
-    if not hp_km <= hi_km:  # a mean motion of hundredths of a revolution a day
+    lo_km, hi_km = _METADATA["orbit.altitude_km"]["lo"], _METADATA["orbit.altitude_km"]["hi"]
+    # Past the top: a mean motion of hundredths of a revolution a day; below 80 km: 17 rev/day
+    # (a perigee under the ground was named only as stop.perigee_altitude_km's fault).
+    if not lo_km <= hp_km <= hi_km:
         key = "orbit.tle_line2" if tle else "orbit.omm_file"
+        bound = (f"at most {hi_km:g} km" if hp_km > hi_km else
+                 f"at least {lo_km:g} km (the model is not one of re-entry)")
         raise ScenarioError(f"{key} = {_short(s.get(key))}; the start's perigee altitude is "
-                            f"{hp_km:,.0f} km, expected at most {hi_km:g} km (as "
-                            "orbit.altitude_km): check the mean motion")
+                            f"{hp_km:,.0f} km, expected {bound} (as orbit.altitude_km): check "
+                            "the mean motion")
     orbit = replace(o, epoch_utc=epoch, **{k: None for k in _ELEMENT_KEYS},
                     **({} if tle else {"omm_file": omm_file}))
     return replace(s, orbit=orbit), hp_km
@@ -931,22 +935,51 @@ _ACTIVITY_KEYS = ("f107_sfu", "f107a_sfu", "ap")
 #: target_area_m2; its surface, four times that for a convex body by Cauchy's formula, is
 #: then within physics.ablation's radiating_area_m2 <= 1e4 m^2).
 PULSED_MAX_PROJECTED_m2 = 1.0e3
+#: ... and at least this: a micrometre grain (a sphere of radius 1e-300 m has an area of 0,
+#: and the fluence it intercepts per unit area divided by zero).
+PULSED_MIN_PROJECTED_m2 = 1.0e-12
+#: The pulsed model's repetition rate and mean laser power at most these (physics.ablation's
+#: domain: repetition_rate_Hz <= 1e6 Hz, heating_power_W <= 1e9 W, which a target heated by
+#: every joule of E f stays within; the schema's repetition_rate_Hz reaches 1e9 for
+#: intensity_from: pulse). LODR's 10 kJ at 10 Hz is 1e5 W.
+PULSED_MAX_RATE_Hz = 1.0e6
+PULSED_MAX_POWER_W = 1.0e9
 _SIZE_KEYS = {"sphere": "debris.radius_m", "cube": "debris.side_m",
               "plate": "debris.plate_area_m2"}
 
 
 def check_pulsed_target(s: Scenario) -> None:
-    """A one-line ScenarioError if the debris is too large for the pulsed laser model
-    (``laser.model: pulsed`` and ``laser-station budget``), naming its size key."""
+    """A one-line ScenarioError if the debris or a laser is outside the pulsed laser model
+    (``laser.model: pulsed`` and ``laser-station budget``): the target's size (naming its size
+    key), the repetition rate or the mean power E f of ``laser`` or a station's laser."""
     from laser_station.physics.laser import mean_projected_area_m2
     d = s.debris
     projected = mean_projected_area_m2(d.shape, radius_m=d.radius_m, side_m=d.side_m,
                                        plate_area_m2=d.plate_area_m2)
-    if projected > PULSED_MAX_PROJECTED_m2:
+    if not PULSED_MIN_PROJECTED_m2 <= projected <= PULSED_MAX_PROJECTED_m2:
         key = _SIZE_KEYS[d.shape]
+        bound = (f"at most {PULSED_MAX_PROJECTED_m2:g}" if projected > 1.0 else
+                 f"at least {PULSED_MIN_PROJECTED_m2:g}")
         raise ScenarioError(f"{key} = {s.get(key)!r}; expected a target the pulsed laser model "
-                            f"covers, at most {PULSED_MAX_PROJECTED_m2:g} m^2 mean projected "
-                            f"area (this {d.shape}: {projected:.4g} m^2)")
+                            f"covers, {bound} m^2 mean projected area (this {d.shape}: "
+                            f"{projected:.4g} m^2)")
+    lasers = [("laser.", s.laser, {})] + [(f"stations[{st.name}].laser.",
+                                           replace(s.laser, **st.laser), st.laser)
+                                          for st in s.stations]
+    for prefix, la, own in lasers:
+        # The key that set each value: the station's override, or laser.*.
+        rate_key, energy_key = (("laser." if n not in own else prefix) + n
+                                for n in ("repetition_rate_Hz", "pulse_energy_J"))
+        if la.repetition_rate_Hz > PULSED_MAX_RATE_Hz:
+            raise ScenarioError(f"{rate_key} = {la.repetition_rate_Hz!r}; expected at most "
+                                f"{PULSED_MAX_RATE_Hz:g} Hz with the pulsed laser model (its "
+                                "ablation and heating domain)")
+        if la.pulse_energy_J * la.repetition_rate_Hz > PULSED_MAX_POWER_W:
+            raise ScenarioError(f"{energy_key} = {la.pulse_energy_J!r} with "
+                                f"{rate_key} = {la.repetition_rate_Hz!r}; "
+                                f"expected a mean power E f of at most {PULSED_MAX_POWER_W:g} W "
+                                f"with the pulsed laser model (here "
+                                f"{la.pulse_energy_J * la.repetition_rate_Hz:.3g} W)")
 
 
 def _space_weather(s: Scenario) -> Scenario:

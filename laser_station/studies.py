@@ -26,7 +26,6 @@ import itertools
 import math
 import os
 from pathlib import Path
-import re
 import signal
 import sys
 import time
@@ -109,23 +108,38 @@ def parse_grid(spec: str) -> Axis:
     inclusive, to 12 significant digits)."""
     form = "KEY=V1,V2,... or KEY=START:STOP:N"
     key, rest = _split_key(spec, "--grid", form)
-    if re.fullmatch(r"[^,]*:[^,]*:[^,]*", rest):
-        start, stop, n = (x.strip() for x in rest.split(":"))
+    parts = [x.strip() for x in rest.split(":")]
+    if "," not in rest and len(parts) > 1 and _is_number(parts[0]):  # not a time's colons
         try:
-            lo, hi, count = float(start), float(stop), int(n)
+            if len(parts) != 3:
+                raise ValueError
+            lo, hi, count = float(parts[0]), float(parts[1]), int(parts[2])
         except ValueError:
             raise StudyError(f"--grid {cut_text(spec)!r}: START:STOP:N needs two numbers and a "
                              "whole number") from None
         if not (math.isfinite(lo) and math.isfinite(hi)) or not 1 <= count <= 10_000:
             raise StudyError(f"--grid {cut_text(spec)!r}: START and STOP finite, 1 <= N <= "
                              "10000")
-        # 12 significant digits: linspace's 3.0000000000000004e-05 is the 3e-05 a person meant.
-        values = tuple(repr(float(f"{v:.12g}")) for v in np.linspace(lo, hi, count))
+        # lo (1 - t) + hi t, not linspace's lo + (hi - lo) t: hi - lo overflows for ends
+        # near +-1.8e308 (numpy warned, then every value inside was NaN). 12 significant
+        # digits: 3.0000000000000004e-05 is the 3e-05 a person meant.
+        t = np.linspace(0.0, 1.0, count)
+        with np.errstate(over="ignore"):  # a last bit past 1.8e308: the end it lies between
+            between = np.clip(lo * (1.0 - t) + hi * t, min(lo, hi), max(lo, hi))
+        values = tuple(repr(float(f"{v:.12g}")) for v in between)
     else:
         values = tuple(v.strip() for v in rest.split(",") if v.strip())
     if not values:
         raise StudyError(f"--grid {cut_text(spec)!r}: no values; expected {form}")
     return Axis(key, values)
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def parse_vary(spec: str) -> Dist:
@@ -145,8 +159,12 @@ def parse_vary(spec: str) -> Dist:
         raise StudyError(f"--vary {cut_text(spec)!r}: the parameters must be finite")
     if kind in ("normal", "lognormal") and b < 0.0:
         raise StudyError(f"--vary {cut_text(spec)!r}: the deviation must be >= 0")
+    b = b + 0.0  # -0 as 0: numpy refuses a deviation whose sign bit is set (a ValueError)
     if kind == "uniform" and not a < b:
         raise StudyError(f"--vary {cut_text(spec)!r}: uniform needs LO < HI")
+    if kind == "uniform" and not math.isfinite(b - a):  # numpy draws LO + (HI - LO) U
+        raise StudyError(f"--vary {cut_text(spec)!r}: uniform needs HI - LO finite (at most "
+                         "1.8e308)")
     return Dist(key, kind, (a, b))
 
 

@@ -188,7 +188,8 @@ def teme_state(es: ElementSet, t_s: float = 0.0) -> np.ndarray:
     Raises
     ------
     ElementSetError
-        SGP4 returns an error code (e.g. 6: the orbit has decayed), with its sentence.
+        SGP4 returns an error code (e.g. 6: the orbit has decayed), with its sentence, or a
+        state that is not finite without one (a B* of 1e100 and more).
 
     Notes
     -----
@@ -204,7 +205,12 @@ def teme_state(es: ElementSet, t_s: float = 0.0) -> np.ndarray:
     if err != 0:
         raise ElementSetError(f"SGP4 fails {t_s:.3f} s after the element epoch: "
                               f"{SGP4_ERRORS.get(err, f'error {err}')}")
-    return np.array([*r_km, *v_km_s], dtype=float) * 1e3
+    state = np.array([*r_km, *v_km_s], dtype=float) * 1e3
+    if not np.all(np.isfinite(state)):  # e.g. B* 1e308: no error code, a NaN state
+        raise ElementSetError(f"SGP4 gives no finite state {t_s:.3f} s after the element "
+                              f"epoch: check the drag term B* (BSTAR = "
+                              f"{es.bstar_per_earth_radius:.6g} 1/ER) and the mean motion")
+    return state
 
 
 def sgp4_ballistic_coefficient_m2_kg(bstar_per_earth_radius: float) -> float:
@@ -291,6 +297,11 @@ def _check_line(line: str, n: int) -> str:
         raise ElementSetError(f"expected the TLE's line {n} as text, got "
                               f"{type(line).__name__}", n)
     line = line.rstrip()
+    odd = next((c for c in line if not " " <= c <= "~"), None)
+    if odd is not None:  # sgp4 reads bytes: a two-byte character shifts every column after it
+        raise ElementSetError(f"column {line.index(odd) + 1}: {odd!r} is not a printable ASCII "
+                              "character (a TLE is ASCII: retype it or copy it again)", n,
+                              str(line.index(odd) + 1))
     if len(line) != TLE_LINE_LENGTH:
         raise ElementSetError(f"the line is {len(line)} characters long; expected "
                               f"{TLE_LINE_LENGTH} (column 69 is the checksum): copy the whole "
@@ -545,8 +556,10 @@ def parse_omm(text: str) -> ElementSet:
     _omm_number(fields, "BSTAR")
     init = dict(_OMM_OPTIONAL)
     init.update({k: v for k, v in fields.items() if v not in (None, "")})
-    for name in ("MEAN_MOTION_DOT", "MEAN_MOTION_DDOT"):
-        _omm_number(init, name)
+    # Unused by SGP4, yet bounded as a TLE's columns hold them (ndot/2 is +-.99999999 in
+    # 34-43, nddot/6 +-.99999e+-9 in 45-52): 1e308 rev/day^2 is no element set.
+    _omm_number(init, "MEAN_MOTION_DOT", -1.0, 1.0)
+    _omm_number(init, "MEAN_MOTION_DDOT", -1.0e9, 1.0e9)
     for name, hi in _OMM_INTEGERS.items():
         value = init[name]
         if isinstance(value, float) and value.is_integer():
@@ -561,7 +574,11 @@ def parse_omm(text: str) -> ElementSet:
                                   f"0 <= value <= {hi}", field=name)
         init[name] = int(digits)
     init["OBJECT_ID"] = str(init["OBJECT_ID"])
-    init["CLASSIFICATION_TYPE"] = str(init["CLASSIFICATION_TYPE"])
+    init["CLASSIFICATION_TYPE"] = str(init["CLASSIFICATION_TYPE"]).strip()
+    if not re.fullmatch(r"[!-~]", init["CLASSIFICATION_TYPE"]):  # sgp4 holds one character
+        raise ElementSetError(f"CLASSIFICATION_TYPE = {_shown(fields['CLASSIFICATION_TYPE'])}; "
+                              "expected one character (U: unclassified, as a TLE's column 8)",
+                              field="CLASSIFICATION_TYPE")
     init["EPOCH"] = epoch.strftime("%Y-%m-%dT%H:%M:%S.%f")  # the form sgp4.omm reads
     sat = Satrec()
     sgp4_omm.initialize(sat, init, WGS72)
