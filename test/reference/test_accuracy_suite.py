@@ -52,7 +52,7 @@ def test_the_laser_hold_follows_the_line_of_sight_as_the_reference_does():
     y0 = assembly.initial_state(s)
     no_drag = fast.ForceModel(**{**{f: getattr(m, f) for f in m.__dataclass_fields__
                                     if m.__dataclass_fields__[f].init}, "ballistic_m2_kg": 0.0})
-    hold = np.zeros(11)
+    hold = np.zeros(10 + 2)  # one station: its scale s_0, and its rate ds_0/dt = 0
     hold[10] = s.laser.coupling_N_per_W * assembly.laser_intensity_W_m2(s)
     t0 = 540.0
     held = prop.step_held(t0, y0, 30_000_000_000, hold)
