@@ -30,7 +30,8 @@ import time
 
 import numpy as np
 
-from laser_station.ros import orchestrator
+from laser_station.ros import domain_lock, orchestrator, processes
+from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,7 +40,7 @@ CAMPAIGN = ["orbit.altitude_km=600", "laser.intensity_W_m2=500", "stop.max_durat
 
 def echo_rate(rounds: int) -> float:
     # A domain id no other run on the machine holds (the runs of other people included).
-    domain_id, lock = orchestrator.claim_domain_id()
+    domain_id, lock = domain_lock.claim_domain_id()
     try:
         return _echo_rate(rounds, domain_id)
     finally:
@@ -48,7 +49,7 @@ def echo_rate(rounds: int) -> float:
 
 
 def _echo_rate(rounds: int, domain_id: int) -> float:
-    env = orchestrator.node_env(domain_id, Path(tempfile.mkdtemp()) / "log")
+    env = processes.node_env(domain_id, Path(tempfile.mkdtemp()) / "log")
     cmd = [sys.executable, str(ROOT / "bench" / "echo_node.py")]
     repliers = [subprocess.Popen(cmd + [r], env=env, stdout=subprocess.DEVNULL)
                 for r in ("tracker", "laser", "drag", "recorder")]
@@ -68,7 +69,7 @@ def graph_run(overrides, composed: bool, viz: bool = True):
     s = load_scenario(ROOT / "config" / "default.yaml", overrides)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.monotonic()
-        res = orchestrator.run(s, Path(tmp) / "graph", composed=composed, viz=viz)
+        res = orchestrator.run(RunPlan(s, Path(tmp) / "graph", composed=composed, viz=viz))
         call_s = time.monotonic() - t0
     if res.exit_code != 0:
         raise SystemExit(f"graph run failed ({'composed' if composed else 'separate'}): "
@@ -85,7 +86,7 @@ def warm_runs(n: int = 6):
     with tempfile.TemporaryDirectory() as tmp, orchestrator.WarmGraph() as g:
         for i in range(n):
             t0 = time.monotonic()
-            res = orchestrator.run(s, Path(tmp) / f"warm{i}", graph=g)
+            res = orchestrator.run(RunPlan(s, Path(tmp) / f"warm{i}", graph=g))
             if res.exit_code != 0:
                 raise SystemExit(f"warm graph run {i} failed: {res.error}")
             out.append((res.result, time.monotonic() - t0))

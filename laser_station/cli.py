@@ -330,10 +330,11 @@ def _check_roles(scenario, roles) -> None:
     """``--replace``/``--external`` role names the scenario's graph has room for (a ROS name,
     or STATION/tracker, STATION/laser of its network); a one-line ScenarioError otherwise (a
     name such as ``../x`` would put the role's log outside the run's folder)."""
-    from laser_station.ros import orchestrator
+    from laser_station.ros import roles as graph
+    from laser_station.ros.errors import RunError
     try:
-        orchestrator.expand_roles(scenario, list(roles))
-    except orchestrator.RunError as exc:
+        graph.expand_roles(scenario, list(roles))
+    except RunError as exc:
         raise ScenarioError(str(exc)) from None
 
 
@@ -611,7 +612,7 @@ def _warn_figures(result) -> None:
 
 
 def _check_record(record: str | None) -> None:
-    from laser_station.ros.orchestrator import RECORD_MODES
+    from laser_station.ros.roles import RECORD_MODES
     if record is not None and record not in RECORD_MODES:
         raise ScenarioError(f"--record {record!r}; expected one of {', '.join(RECORD_MODES)}")
 
@@ -627,6 +628,7 @@ def _run(args) -> int:
 def _run_held(args) -> int:
     from laser_station.progress import PerigeeProgress
     from laser_station.ros import orchestrator
+    from laser_station.ros.roles import BUILTIN_ROLES, STATION_ROLES
     from laser_station.sim import output as results
 
     scenario = load_scenario(args.scenario, args.overrides)
@@ -639,8 +641,8 @@ def _run_held(args) -> int:
                             "0 < SECONDS <= 86400")
 
     def is_force_role(role):  # neither built in nor a station's tracker or laser
-        return (role not in orchestrator.BUILTIN_ROLES
-                and role.rpartition("/")[2] not in orchestrator.STATION_ROLES)
+        return (role not in BUILTIN_ROLES
+                and role.rpartition("/")[2] not in STATION_ROLES)
 
     for role in [*replace, *args.external]:
         if is_force_role(role):
@@ -655,16 +657,15 @@ def _run_held(args) -> int:
         raise ScenarioError(str(exc)) from None
     try:
         with PerigeeProgress(scenario, enabled=not args.quiet) as bar:
-            res = orchestrator.run(scenario, out_dir, domain_id=args.domain_id,
-                                   record=not args.no_record, storage=args.storage,
-                                   replace=replace, external=args.external,
-                                   extra_force_topics=extra, record_mode=args.record,
-                                   composed=args.composed, viz=not args.no_viz,
-                                   connect_timeout_s=args.connect_timeout,
-                                   progress=lambda t, hp_km, n: bar.update(t, hp_km * 1e3, n),
-                                   announce=None if args.quiet else lambda d: bar.note(
-                                       f"laser-station: run on ROS_DOMAIN_ID={d}, folder "
-                                       f"{out_dir} (README: 'Listen to a running graph')"))
+            res = orchestrator.run(orchestrator.RunPlan(
+                scenario, out_dir, domain_id=args.domain_id, record=not args.no_record,
+                storage=args.storage, replace=replace, external=args.external,
+                extra_force_topics=extra, record_mode=args.record, composed=args.composed,
+                viz=not args.no_viz, connect_timeout_s=args.connect_timeout,
+                progress=lambda t, hp_km, n: bar.update(t, hp_km * 1e3, n),
+                announce=None if args.quiet else lambda d: bar.note(
+                    f"laser-station: run on ROS_DOMAIN_ID={d}, folder "
+                    f"{out_dir} (README: 'Listen to a running graph')")))
     except orchestrator.DomainTakenError as exc:  # refused before anything started
         if args.out is None:  # the folder made for it holds nothing, nor may its parent
             _remove_empty_tree(Path(out_dir))
@@ -828,13 +829,14 @@ def _schema(args) -> int:
 def _node(args) -> int:
     import os
 
-    from laser_station.ros import orchestrator
+    from laser_station.ros import roles as graph
     from laser_station.ros.nodes.base import END_WITH_RUN_VAR, write_params_file
+    from laser_station.ros.processes import node_env
     from laser_station.sim import output as results
 
     scenario = load_scenario(args.scenario, args.overrides)
     _check_record(args.record)
-    roles = orchestrator.graph_roles(scenario, record=True)
+    roles = graph.graph_roles(scenario, record=True)
     if args.role not in roles:
         raise ScenarioError(f"role {args.role!r}; expected one of {', '.join(roles)}")
     domain_id = args.domain_id
@@ -854,13 +856,13 @@ def _node(args) -> int:
     out_dir = (args.out or results.new_run_dir("runs", f"node-{label}")).resolve()
     (out_dir / "logs").mkdir(parents=True, exist_ok=True)
     params_file = out_dir / "params.yaml"
-    write_params_file(params_file, scenario, orchestrator.params_for(
+    write_params_file(params_file, scenario, graph.params_for(
         scenario, out_dir, not args.no_record, args.storage, list(args.force_topic),
         args.record))
-    env = orchestrator.node_env(domain_id, out_dir / "logs" / "ros", localhost=False)
+    env = node_env(domain_id, out_dir / "logs" / "ros", localhost=False)
     env["LASER_STATION_PARAMS"] = str(params_file)
     env[END_WITH_RUN_VAR] = "1"  # exit 0 once the run's propagator has left the graph
-    cmd = orchestrator.builtin_command(args.role, params_file)
+    cmd = graph.builtin_command(args.role, params_file)
     print(f"laser-station node {args.role}: ROS_DOMAIN_ID={domain_id}, parameters "
           f"{params_file}", file=sys.stderr, flush=True)
     os.execve(cmd[0], cmd, env)  # the node itself gets the signals; its status is ours

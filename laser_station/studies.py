@@ -230,17 +230,17 @@ _warm_exit = {"pid": None}
 
 
 def warm_graph():
-    """This thread's warm node graph (``orchestrator.WarmGraph``) for the graph runs of a
+    """This thread's warm node graph (``warm_graph.WarmGraph``) for the graph runs of a
     study: its node processes are started by the first run and kept for the next, so a run
     costs its stepping and about 0.1 s, not the start of five processes (over a second). A
     forked pool worker or a Dask worker (each of its threads) makes its own; they are
     stopped when the process ends, or by :func:`close_warm_graph`."""
     import threading
 
-    from laser_station.ros import orchestrator
+    from laser_station.ros.warm_graph import WarmGraph
     key = (os.getpid(), threading.get_ident())
     if key not in _warm:  # none yet (a forked worker's copy of the parent's has another pid)
-        _warm[key] = orchestrator.WarmGraph()
+        _warm[key] = WarmGraph()
         if _warm_exit["pid"] != os.getpid():
             import atexit
             import multiprocessing.util
@@ -281,7 +281,7 @@ def stop_requested() -> bool:
 
 class StopSignals:
     """SIGINT, SIGTERM and SIGHUP caught as a request to stop the study (as ``run`` takes
-    them: ``orchestrator._catch_stop_signals``), from ``__enter__`` until the results are
+    them: the orchestrator's stop signals), from ``__enter__`` until the results are
     written (``__exit__``): a run in this process stops at its next check (the engine's
     every 500 steps, a graph run's orchestrator at once), a pool's workers are told, the
     runs not done are marked :data:`INTERRUPTED`; a second signal is only noted. Main thread
@@ -349,9 +349,9 @@ def run_one(job: dict) -> dict:
         if job.get("graph"):
             from laser_station.ros import orchestrator
             try:
-                res = orchestrator.run(s, Path(job["out_dir"]), record=False,
-                                       replace=job.get("replace") or None,
-                                       graph=None if job.get("replace") else warm_graph())
+                res = orchestrator.run(orchestrator.RunPlan(
+                    s, Path(job["out_dir"]), record=False, replace=job.get("replace") or {},
+                    graph=None if job.get("replace") else warm_graph()))
             except orchestrator.RunError as exc:  # a folder of an earlier study, say
                 return {"summary": None, "error": str(exc)}
             if res.exit_code == orchestrator.EXIT_INTERRUPTED:

@@ -39,7 +39,10 @@ import time
 import numpy as np
 
 from laser_station.physics.orbits import kepler_propagate
-from laser_station.ros import contract, convert
+from laser_station.ros import contract, convert, roles
+from laser_station.ros.domain_lock import DomainTakenError, claim_domain_id
+from laser_station.ros.errors import RunError
+from laser_station.ros.processes import node_env
 from laser_station.scenario import Scenario
 from laser_station.sim import assembly
 
@@ -328,24 +331,23 @@ def check(role: str, command: str | None, s: Scenario, *, domain_id: int | None 
     The check's folder (parameter file, the node's log, rcl's logs) is a new temporary one,
     removed at the end, also when the check fails or is interrupted.
     """
-    from laser_station.ros import orchestrator
     if role in ("propagator", "recorder"):
         raise ValueError(f"check-node checks a tracker, laser, drag or extra force node, not "
                          f"the {role}")
-    if not orchestrator.ROLE_NAME.fullmatch(role):  # it names the node's topic and log file
+    if not roles.ROLE_NAME.fullmatch(role):  # it names the node's topic and log file
         raise ValueError(f"role {role[:60]!r}: expected a ROS name (letters, digits and _, "
                          "starting with a letter, at most 63), or STATION/tracker, "
                          "STATION/laser")
     station, _, base = role.rpartition("/")
     if station:  # a network station's node: the same node, checked in that station's view
-        if base not in orchestrator.STATION_ROLES or station not in s.station_names():
+        if base not in roles.STATION_ROLES or station not in s.station_names():
             raise ValueError(f"role {role[:60]!r}: expected STATION/tracker or STATION/laser "
                              f"with a station of the scenario: {', '.join(s.station_names())}")
         s, role = s.for_station(station), base
-    elif s.is_network and role in orchestrator.STATION_ROLES:
+    elif s.is_network and role in roles.STATION_ROLES:
         raise ValueError(f"role {role!r} in a station network; expected STATION/{role}, one "
                          f"of {', '.join(f'{n}/{role}' for n in s.station_names())}")
-    domain_id, lock = orchestrator.claim_domain_id(domain_id)
+    domain_id, lock = claim_domain_id(domain_id)
     try:
         work = Path(tempfile.mkdtemp(prefix="laser_station_check_"))
     except BaseException:
@@ -361,17 +363,16 @@ def check(role: str, command: str | None, s: Scenario, *, domain_id: int | None 
 def _check_in(work: Path, role: str, command: str | None, s: Scenario, domain_id: int,
               timeout_s: float, start_timeout_s: float, log) -> list[str]:
     """:func:`check`'s body, in the folder ``work``."""
-    from laser_station.ros import orchestrator
     from laser_station.ros.nodes.base import write_params_file
     params_file = work / "params.yaml"
     extra = [] if role in SUPPORTED else [f"{role}/force"]
-    write_params_file(params_file, s, orchestrator.params_for(s, work, False, "mcap", extra))
-    env = orchestrator.node_env(domain_id, work / "ros", localhost=True)
+    write_params_file(params_file, s, roles.params_for(s, work, False, "mcap", extra))
+    env = node_env(domain_id, work / "ros", localhost=True)
     env["LASER_STATION_PARAMS"] = str(params_file)
     if command is None:
-        cmd = orchestrator.builtin_command(role, params_file)
+        cmd = roles.builtin_command(role, params_file)
     else:
-        cmd = orchestrator.command_of(command, params_file)
+        cmd = roles.command_of(command, params_file)
     log_path = work / f"{role}.log"
     checker = None
     with open(log_path, "w") as log_fh:
@@ -379,7 +380,7 @@ def _check_in(work: Path, role: str, command: str | None, s: Scenario, domain_id
             proc = subprocess.Popen(cmd, env=env, stdout=log_fh, stderr=subprocess.STDOUT,
                                     stdin=subprocess.DEVNULL, start_new_session=True)
         except OSError as exc:
-            raise orchestrator.RunError(f"cannot start {shlex.join(cmd)[:120]}: "
+            raise RunError(f"cannot start {shlex.join(cmd)[:120]}: "
                                         f"{exc.strerror or exc}") from None
         try:
             checker = Checker(role, s, domain_id, timeout_s, env)
@@ -422,14 +423,13 @@ def _error(exc) -> None:
 def main(role: str, command: str | None, s: Scenario, domain_id: int | None,
          timeout_s: float) -> int:
     """The command line's body: print each violation, or "conforms"; 0 conforms, 1 not."""
-    from laser_station.ros import orchestrator
     try:
         violations = check(role, command, s, domain_id=domain_id, timeout_s=timeout_s,
                            log=lambda text: print(text, file=sys.stderr))
-    except (ValueError, orchestrator.DomainTakenError) as exc:
+    except (ValueError, DomainTakenError) as exc:
         _error(exc)
         return 2
-    except orchestrator.RunError as exc:  # a command that cannot start, an unclosed quote
+    except RunError as exc:  # a command that cannot start, an unclosed quote
         _error(exc)
         return 1
     except KeyboardInterrupt:  # the node is stopped and the check's folder removed

@@ -15,7 +15,7 @@ import time
 
 import pytest
 
-from laser_station.ros import orchestrator
+from laser_station.ros import domain_lock
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -65,10 +65,10 @@ def silence():
 def free_domain_id():
     """``free_domain_id()``: a ROS domain id that no run on this machine holds now, for a test
     that must know a run's id before the run starts (a node it starts by hand, a second host).
-    Claimed as `laser-station run` claims one (orchestrator.claim_domain_id) and released, so
+    Claimed as `laser-station run` claims one (domain_lock.claim_domain_id) and released, so
     that the run can claim it; a run whose id the test need not know claims its own."""
     def claim() -> int:
-        domain_id, lock = orchestrator.claim_domain_id()
+        domain_id, lock = domain_lock.claim_domain_id()
         lock.close()
         return domain_id
     return claim

@@ -13,7 +13,8 @@ import pytest
 from test_graph import DEFAULT, SHORT, assert_same_figures, same
 
 from laser_station.ros import bag as report
-from laser_station.ros import orchestrator
+from laser_station.ros import orchestrator, roles
+from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 from laser_station.sim import engine
 from laser_station.sim.result import BEAM_COLUMNS
@@ -27,7 +28,7 @@ ROOT = Path(__file__).resolve().parents[2]
 def composed_run(tmp_path_factory):
     s = load_scenario(DEFAULT, SHORT)
     out = tmp_path_factory.mktemp("composed") / "short"
-    res = orchestrator.run(s, out, composed=True)
+    res = orchestrator.run(RunPlan(s, out, composed=True))
     assert res.exit_code == 0, res.error
     return s, res
 
@@ -36,7 +37,7 @@ def test_composed_run_equals_simulate(composed_run):
     s, res = composed_run
     assert_same_figures(res.result, engine.simulate(s, record=False))
     assert res.result.deorbited and res.result.engagements == 1
-    assert res.exit_codes == {r: 0 for r in orchestrator.graph_roles(s, record=True)}
+    assert res.exit_codes == {r: 0 for r in roles.graph_roles(s, record=True)}
     # One process for every node, with the nodes' own names in its log.
     assert not (res.out_dir / "logs" / "tracker.log").exists()
     log = (res.out_dir / "logs" / "composed.log").read_text()
@@ -66,8 +67,8 @@ def test_node_failing_in_the_composed_process_is_named_and_the_run_fails(tmp_pat
     # The fixed step policy: the tracker raises at step 19, which the events policy's few
     # steps of this short run would not reach.
     s = load_scenario(DEFAULT, SHORT + ["integrator.policy=fixed"])
-    res = orchestrator.run(s, tmp_path / "raise", composed=True,
-                           node_classes={"tracker": raising})
+    res = orchestrator.run(RunPlan(s, tmp_path / "raise", composed=True,
+                                   node_classes={"tracker": raising}))
     assert res.exit_code == orchestrator.EXIT_FAILED
     assert "node tracker failed in the composed process" in res.error, res.error
     assert "RuntimeError: the tracker's mount froze" in res.error, res.error
@@ -84,8 +85,8 @@ def test_replaced_node_runs_as_its_own_process_beside_the_composed_one(tmp_path)
     propagator and recorded; a zero force leaves the figures as simulate's."""
     node = f"{sys.executable} {ROOT / 'test' / 'e2e' / 'bad_force_node.py'} zero srp/force"
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path / "extra", composed=True,
-                           replace={"srp": node}, extra_force_topics=["srp/force"])
+    res = orchestrator.run(RunPlan(s, tmp_path / "extra", composed=True,
+                                   replace={"srp": node}, extra_force_topics=["srp/force"]))
     assert res.exit_code == 0, res.error
     assert (res.out_dir / "logs" / "srp.log").is_file()
     data = report.read_bag(res.bag_path)
@@ -97,7 +98,7 @@ def test_composed_pulsed_laser_records_its_beam_and_equals_simulate(tmp_path):
     """laser/beam (JointState) in the composed process: the propagator waits for it, the bag
     holds it once per step and reads back into the engine's beam series."""
     s = load_scenario(DEFAULT, ["laser.model=pulsed", "stop.max_duration_s=2400"])
-    res = orchestrator.run(s, tmp_path / "pulsed", composed=True)
+    res = orchestrator.run(RunPlan(s, tmp_path / "pulsed", composed=True))
     assert res.exit_code == 0, res.error
     sim = engine.simulate(s)
     assert_same_figures(res.result, sim)
@@ -110,7 +111,7 @@ def test_composed_pulsed_laser_records_its_beam_and_equals_simulate(tmp_path):
 
 def test_composed_network_keeps_the_station_namespaces(tmp_path):
     s = load_scenario(ROOT / "config" / "examples" / "network.yaml", ["stop.max_duration_s=7200"])
-    res = orchestrator.run(s, tmp_path / "net", composed=True)
+    res = orchestrator.run(RunPlan(s, tmp_path / "net", composed=True))
     assert res.exit_code == 0, res.error
     sim = engine.simulate(s, record=False)
     assert res.result.stations == sim.stations

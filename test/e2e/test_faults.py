@@ -18,7 +18,8 @@ import procs  # test/procs.py
 import pytest
 
 from laser_station.ros import bag as report
-from laser_station.ros import orchestrator
+from laser_station.ros import domain_lock, orchestrator, processes
+from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 
 pytestmark = pytest.mark.e2e
@@ -44,7 +45,7 @@ def report_cli(bag_dir: Path, out: Path):
 @pytest.fixture(scope="module")
 def whole(tmp_path_factory):
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path_factory.mktemp("whole") / "run", record_mode="all")
+    res = orchestrator.run(RunPlan(s, tmp_path_factory.mktemp("whole") / "run", record_mode="all"))
     assert res.exit_code == 0, res.error
     return res
 
@@ -131,7 +132,7 @@ def test_a_closed_bag_with_a_hole_says_so_or_is_one_line(whole, tmp_path):
 
 def test_a_damaged_sqlite3_bag_is_one_line(tmp_path):
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path / "sq", storage="sqlite3")
+    res = orchestrator.run(RunPlan(s, tmp_path / "sq", storage="sqlite3"))
     assert res.exit_code == 0, res.error
     db = next(res.bag_path.glob("*.db3"))
     with db.open("r+b") as fh:
@@ -170,7 +171,7 @@ def _launcher_of(pid: int) -> int:
     end = time.monotonic() + 60.0
     while time.monotonic() < end:
         found = [c for c in procs.children(pid)
-                 if b"laser_station.ros.launcher" in procs.command_line(c)]
+                 if b"laser_station.ros.processes" in procs.command_line(c)]
         if found:
             return found[0]
         time.sleep(0.05)
@@ -322,15 +323,15 @@ def test_a_space_and_a_quote_in_the_out_path_reach_the_node_whole(tmp_path):
     # The node starts only if its first argument is the parameter file, whole.
     cmd = f"sh -c 'test -f \"$0\" && exec {node}' {{params}}"
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, out, record=False,
-                           replace={"srp": cmd}, extra_force_topics=["srp/force"])
+    res = orchestrator.run(RunPlan(s, out, record=False,
+                                   replace={"srp": cmd}, extra_force_topics=["srp/force"]))
     assert res.exit_code == 0, res.error
 
 
 def test_a_reused_out_folder_is_refused_and_the_earlier_run_kept(whole):
     before = (whole.out_dir / "summary.json").read_bytes()
     with pytest.raises(orchestrator.RunError, match="holds an earlier run"):
-        orchestrator.run(load_scenario(DEFAULT, SHORT), whole.out_dir)
+        orchestrator.run(RunPlan(load_scenario(DEFAULT, SHORT), whole.out_dir))
     res = subprocess.run([sys.executable, "-m", "laser_station.cli", "run", str(DEFAULT),
                           "--out", str(whole.out_dir), "--quiet"], capture_output=True,
                          text=True, cwd=ROOT, timeout=120)
@@ -420,8 +421,8 @@ def test_a_slow_but_healthy_tracker_fails_nothing(tmp_path):
     """A tracker 3.5 s late with one step (resent meanwhile, within answer_timeout_s): the run
     ends normally, nobody blamed."""
     s = load_scenario(DEFAULT, ["stop.max_duration_s=600"])
-    res = orchestrator.run(s, tmp_path / "slow", record=False,
-                           replace={"tracker": f"{BAD_TRACKER} slow"})
+    res = orchestrator.run(RunPlan(s, tmp_path / "slow", record=False,
+                                   replace={"tracker": f"{BAD_TRACKER} slow"}))
     assert res.exit_code == 0, res.error
     assert res.result.sim_steps > 3 and not res.result.interrupted
     log = (res.out_dir / "logs" / "propagator.log").read_text()
@@ -437,7 +438,7 @@ def test_a_domain_id_held_by_another_run_is_refused_and_its_lock_removed(tmp_pat
     first = cli("run", str(DEFAULT), *sum((["--set", x] for x in LONG), []), "--out",
                 str(tmp_path / "first"), "--domain-id", str(d), "--quiet")
     _wait_stepping(first, tmp_path / "first" / "logs" / "propagator.log")
-    lock = orchestrator._DOMAIN_LOCKS / f"{d}.lock"
+    lock = domain_lock.LOCK_DIR / f"{d}.lock"
     assert lock.read_text() == f"{first.pid}\n"
     for args in (["run", str(DEFAULT), "--out", str(tmp_path / "second"), "--quiet"],
                  ["check-node", "drag", "--scenario", str(DEFAULT)]):
@@ -564,7 +565,7 @@ def test_a_second_graph_on_the_domain_is_named_and_the_run_stopped(tmp_path, cli
     script.write_text(INTRUDER)
     intruder = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
                                 stderr=subprocess.STDOUT, text=True,
-                                env=orchestrator.node_env(d, tmp_path / "ros"))
+                                env=processes.node_env(d, tmp_path / "ros"))
     try:
         assert intruder.stdout.readline().strip() == "up"
         out = tmp_path / "r"

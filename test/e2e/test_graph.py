@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 from laser_station.ros import bag as report
-from laser_station.ros import orchestrator, transport
+from laser_station.ros import orchestrator, processes, roles, transport
+from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 from laser_station.sim import engine
 from laser_station.sim.result import BEAM_COLUMNS
@@ -50,7 +51,7 @@ def assert_same_figures(run_res, sim_res):
 def short_run(tmp_path_factory):
     s = load_scenario(DEFAULT, SHORT)
     out = tmp_path_factory.mktemp("run") / "short"
-    res = orchestrator.run(s, out)
+    res = orchestrator.run(RunPlan(s, out))
     assert res.exit_code == 0, res.error
     return s, res
 
@@ -96,7 +97,7 @@ def test_bag_reads_with_mcap_and_report_reproduces_summary(short_run, tmp_path):
 
 def test_sqlite3_storage(tmp_path):
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path / "sq", storage="sqlite3")
+    res = orchestrator.run(RunPlan(s, tmp_path / "sq", storage="sqlite3"))
     assert res.exit_code == 0, res.error
     assert list(res.bag_path.glob("*.db3"))
     assert report.result_from_bag(res.bag_path).sim_steps == res.result.sim_steps
@@ -105,7 +106,7 @@ def test_sqlite3_storage(tmp_path):
 @pytest.mark.slow
 def test_default_scenario_run_equals_simulate(tmp_path):
     s = load_scenario(DEFAULT)
-    res = orchestrator.run(s, tmp_path / "default")
+    res = orchestrator.run(RunPlan(s, tmp_path / "default"))
     assert res.exit_code == 0, res.error
     assert_same_figures(res.result, engine.simulate(s, record=False))
     assert res.result.wall_time_s < 60.0
@@ -160,7 +161,7 @@ def test_sigint_gives_interrupted_summary_and_readable_bag(tmp_path, cli):
 def test_bad_replacement_force_is_refused_by_name(tmp_path, mode, fragment):
     bad = f"{sys.executable} {ROOT / 'test' / 'e2e' / 'bad_force_node.py'} {mode}"
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path / mode, replace={"drag": bad})
+    res = orchestrator.run(RunPlan(s, tmp_path / mode, replace={"drag": bad}))
     assert res.exit_code != 0
     assert "drag/force" in res.error and "/bad_drag" in res.error and fragment in res.error, \
         res.error
@@ -208,11 +209,12 @@ def test_external_role_started_by_hand(tmp_path, free_domain_id):
     params = tmp_path / "tracker_params.yaml"
     write_params_file(params, s, {"tracker": (tuple(s.to_dict()), {})})
     domain_id = free_domain_id()
-    env = orchestrator.node_env(domain_id, tmp_path / "log", localhost=False)
-    hand = subprocess.Popen(orchestrator.builtin_command("tracker", params), env=env,
+    env = processes.node_env(domain_id, tmp_path / "log", localhost=False)
+    hand = subprocess.Popen(roles.builtin_command("tracker", params), env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        res = orchestrator.run(s, tmp_path / "ext", domain_id=domain_id, external=["tracker"])
+        res = orchestrator.run(RunPlan(s, tmp_path / "ext", domain_id=domain_id,
+                                       external=["tracker"]))
     finally:
         hand.send_signal(signal.SIGINT)
         hand.wait(timeout=20)
@@ -223,7 +225,8 @@ def test_external_role_started_by_hand(tmp_path, free_domain_id):
 
 def test_missing_external_role_is_named(tmp_path):
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path / "noext", external=["laser"], connect_timeout_s=8.0)
+    res = orchestrator.run(RunPlan(s, tmp_path / "noext", external=["laser"],
+                                   connect_timeout_s=8.0))
     assert res.exit_code != 0
     assert "graph not connected" in res.error and "laser (laser/force)" in res.error, res.error
 
@@ -232,8 +235,8 @@ def test_extra_force_node_through_replace(tmp_path):
     """A new role adds its topic to the propagator's force_topics without code changes."""
     node = f"{sys.executable} {ROOT / 'test' / 'e2e' / 'bad_force_node.py'} zero srp/force"
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path / "extra", replace={"srp": node},
-                           extra_force_topics=["srp/force"])
+    res = orchestrator.run(RunPlan(s, tmp_path / "extra", replace={"srp": node},
+                                   extra_force_topics=["srp/force"]))
     assert res.exit_code == 0, res.error
     params = (res.out_dir / "params.yaml").read_text()
     assert "srp/force" in params
@@ -261,8 +264,8 @@ def test_figures_replayed_from_the_steps_equal_the_propagators(short_run):
 
 def test_replacement_that_cannot_start_is_named(tmp_path):
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path / "nostart",
-                           replace={"tracker": "no_such_program_xyz {params}"})
+    res = orchestrator.run(RunPlan(s, tmp_path / "nostart",
+                                   replace={"tracker": "no_such_program_xyz {params}"}))
     assert res.exit_code != 0
     assert "cannot start node tracker" in res.error and "no_such_program_xyz" in res.error
     assert all(code is not None for code in res.exit_codes.values())  # the others stopped
@@ -271,7 +274,7 @@ def test_replacement_that_cannot_start_is_named(tmp_path):
 def test_no_record_run_reports_the_same_figures(tmp_path):
     """Without a bag the figures come from the summary topic; they must arrive and agree."""
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path / "norec", record=False)
+    res = orchestrator.run(RunPlan(s, tmp_path / "norec", record=False))
     assert res.exit_code == 0, res.error
     assert res.result is not None and res.bag_path is None
     assert (res.out_dir / "summary.json").is_file()
@@ -283,7 +286,7 @@ def test_nrlmsis_run_equals_simulate(tmp_path):
     """The drag node computes NRLMSIS 2.1 (pymsis) like the engine's drag role: 1e-9."""
     s = load_scenario(DEFAULT, SHORT + ["atmosphere.model=nrlmsis", "atmosphere.f107_sfu=180",
                                         "atmosphere.f107a_sfu=160", "atmosphere.ap=12"])
-    res = orchestrator.run(s, tmp_path / "msis", record=False)
+    res = orchestrator.run(RunPlan(s, tmp_path / "msis", record=False))
     assert res.exit_code == 0, res.error
     sim = engine.simulate(s, record=False)
     assert_same_figures(res.result, sim)
@@ -301,7 +304,7 @@ def test_pulsed_limits_located_in_the_graph_equal_simulate(tmp_path, limit):
         sets += ["debris.mass_kg=0.01", "debris.radius_m=0.01", "orbit.altitude_km=400",
                  "laser.repetition_rate_Hz=200", "laser.max_engagement_s=600"]
     s = load_scenario(DEFAULT, sets)
-    res = orchestrator.run(s, tmp_path / limit, record=False)
+    res = orchestrator.run(RunPlan(s, tmp_path / limit, record=False))
     assert res.exit_code == 0, res.error
     sim = engine.simulate(s, record=False)
     run = res.result
@@ -321,7 +324,7 @@ def test_pulsed_laser_with_nrlmsis_run_equals_simulate(tmp_path):
     s = load_scenario(DEFAULT, ["laser.model=pulsed", "atmosphere.model=nrlmsis",
                                 "atmosphere.f107_sfu=150", "atmosphere.f107a_sfu=150",
                                 "atmosphere.ap=15"])
-    res = orchestrator.run(s, tmp_path / "pulsed")
+    res = orchestrator.run(RunPlan(s, tmp_path / "pulsed"))
     assert res.exit_code == 0, res.error
     sim = engine.simulate(s)
     assert_same_figures(res.result, sim)

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from laser_station.ros import bag as report
-from laser_station.ros import orchestrator
+from laser_station.ros import orchestrator, roles
+from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import ScenarioError, load_scenario
 from laser_station.sim import engine
 
@@ -27,7 +28,7 @@ def same(a, b, rel=1e-9):
 @pytest.fixture(scope="module")
 def network_run(tmp_path_factory):
     s = load_scenario(NETWORK, SHORT)
-    res = orchestrator.run(s, tmp_path_factory.mktemp("net") / "run")
+    res = orchestrator.run(RunPlan(s, tmp_path_factory.mktemp("net") / "run"))
     return s, res
 
 
@@ -76,12 +77,12 @@ def test_network_bag_holds_every_station_topic_every_step(network_run):
 def test_replace_one_station_role_and_refuse_an_unknown_station(tmp_path):
     s = load_scenario(NETWORK, SHORT)
     node = f"{sys.executable} {ROOT / 'test' / 'e2e' / 'bad_force_node.py'} nan laser/force"
-    res = orchestrator.run(s, tmp_path / "bad", replace={"potsdam/laser": node})
+    res = orchestrator.run(RunPlan(s, tmp_path / "bad", replace={"potsdam/laser": node}))
     assert res.exit_code != 0
     assert "potsdam/laser/force" in res.error  # the refused topic names the station
     with pytest.raises(orchestrator.RunError, match="no such station role"):
-        orchestrator.expand_roles(s, ["graz/tracker"])
-    assert orchestrator.expand_roles(s, ["tracker"]) == [
+        roles.expand_roles(s, ["graz/tracker"])
+    assert roles.expand_roles(s, ["tracker"]) == [
         "metsahovi/tracker", "potsdam/tracker", "mendeleevo/tracker"]
     with pytest.raises(ScenarioError):
         load_scenario(NETWORK, ["station.latitude_deg=10"])
@@ -94,7 +95,7 @@ def test_tle_target_over_a_network_in_the_graph_equals_simulate(tmp_path):
     net = load_scenario(NETWORK).to_dict()
     net["orbit"] = {k: v for k, v in tle.to_dict()["orbit"].items() if v is not None}
     s = load_scenario(net, ["stop.max_duration_s=3600"])
-    res = orchestrator.run(s, tmp_path / "tle")
+    res = orchestrator.run(RunPlan(s, tmp_path / "tle"))
     assert res.exit_code == 0, res.error
     sim = engine.simulate(s, record=False)
     assert res.result.sim_steps == sim.sim_steps

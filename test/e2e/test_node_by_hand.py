@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from laser_station.ros import orchestrator
+from laser_station.ros import domain_lock
 
 pytestmark = pytest.mark.e2e
 
@@ -24,7 +24,7 @@ NODE_EXIT_S = 30.0
 def _free_id() -> int:
     """A domain id no run on this machine holds now (claimed and released: the run claims it
     again, and the node started by hand takes no lock)."""
-    d, lock = orchestrator.claim_domain_id()
+    d, lock = domain_lock.claim_domain_id()
     lock.close()
     return d
 

@@ -11,6 +11,7 @@ import pytest
 
 from laser_station.ros import bag as report
 from laser_station.ros import orchestrator
+from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 from laser_station.sim import assembly, engine
 
@@ -44,8 +45,8 @@ def test_noisy_tracker_misses_reduce_engagements(tmp_path):
                                 "stop.max_duration_s=18000", "integrator.policy=fixed"])
     base = engine.simulate(s, record=False)
     assert base.engagements == 4
-    res = orchestrator.run(s, tmp_path / "noisy",
-                           replace={"tracker": example("noisy_tracker") + " -p seed:=7"})
+    res = orchestrator.run(RunPlan(s, tmp_path / "noisy",
+                                   replace={"tracker": example("noisy_tracker") + " -p seed:=7"}))
     assert res.exit_code == 0, res.error
     assert 1 <= res.result.engagements < base.engagements
     assert res.result.sim_steps == base.sim_steps  # the same trajectory
@@ -84,8 +85,8 @@ def test_phipps_coupling_is_zero_below_threshold_and_peaks_at_optimum():
 
 def test_phipps_laser_run_finishes_and_differs_from_builtin(tmp_path):
     s = load_scenario(DEFAULT, PULSED + ["laser.pulse_energy_J=1000"])
-    res = orchestrator.run(s, tmp_path / "phipps",
-                           replace={"laser": example("phipps_laser")})
+    res = orchestrator.run(RunPlan(s, tmp_path / "phipps",
+                                   replace={"laser": example("phipps_laser")}))
     assert res.exit_code == 0, res.error
     builtin = engine.simulate(s, record=False)
     assert res.result.deorbited and res.result.engagements >= 1
@@ -98,8 +99,8 @@ def test_phipps_laser_run_finishes_and_differs_from_builtin(tmp_path):
 
 
 def test_phipps_laser_refuses_the_intensity_model(tmp_path):
-    res = orchestrator.run(load_scenario(DEFAULT, SHORT), tmp_path / "phipps_i",
-                           replace={"laser": example("phipps_laser")})
+    res = orchestrator.run(RunPlan(load_scenario(DEFAULT, SHORT), tmp_path / "phipps_i",
+                                   replace={"laser": example("phipps_laser")}))
     assert res.exit_code != 0
     # One line naming the key, the value and what is allowed (not a traceback of int()).
     refusal = ("phipps_laser: laser.model = 'intensity'; expected 'pulsed' (this plug-in "
@@ -113,9 +114,9 @@ def test_srp_node_is_summed_through_force_topics(tmp_path):
     # The thesis baseline: one engagement, then drag de-orbits it in 3.7 h, through the Earth's
     # shadow (the first pass, at 2 am local time, is in it) and the sunlight.
     s = load_scenario(DEFAULT)
-    res = orchestrator.run(s, tmp_path / "srp",
-                           replace={"srp": example("srp_force")},
-                           extra_force_topics=["srp/force"], record_mode="all")
+    res = orchestrator.run(RunPlan(s, tmp_path / "srp",
+                                   replace={"srp": example("srp_force")},
+                                   extra_force_topics=["srp/force"], record_mode="all"))
     assert res.exit_code == 0, res.error
     data = report.read_bag(res.bag_path)
     assert data["counts"]["srp/force"] == res.result.sim_steps + 1

@@ -16,6 +16,7 @@ import pytest
 
 from laser_station.ros import bag as report
 from laser_station.ros import orchestrator
+from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 from laser_station.sim import engine
 
@@ -33,8 +34,8 @@ LONG = ["laser.coupling_N_per_W=0", "stop.max_duration_s=400000", "integrator.ma
 @pytest.fixture(scope="module")
 def passes_run(tmp_path_factory):
     s = load_scenario(DEFAULT, SHORT)
-    res = orchestrator.run(s, tmp_path_factory.mktemp("rec") / "passes",
-                           record_mode="passes")
+    res = orchestrator.run(RunPlan(s, tmp_path_factory.mktemp("rec") / "passes",
+                                   record_mode="passes"))
     assert res.exit_code == 0, res.error
     return s, res
 

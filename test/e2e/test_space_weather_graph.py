@@ -7,6 +7,7 @@ import pytest
 from laser_station.physics.atmosphere import read_space_weather_csv
 from laser_station.physics.frames import julian_date_from_iso
 from laser_station.ros import orchestrator
+from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 from laser_station.sim import engine
 
@@ -23,7 +24,7 @@ def test_space_weather_file_run_equals_simulate_across_midnight(tmp_path):
     """Start 5 min before 00:00 UTC, so the run's activity switches from the 2025-01-01 row
     (Ap 47) to the 2025-01-02 row; the node graph and the engine agree to 1e-9."""
     s = load_scenario(DEFAULT, RUN + [f"atmosphere.space_weather_file={FIXTURE}"])
-    res = orchestrator.run(s, tmp_path / "sw", record=False)
+    res = orchestrator.run(RunPlan(s, tmp_path / "sw", record=False))
     assert res.exit_code == 0, res.error
     sim = engine.simulate(s, record=False)
     assert sim.final_t_s > 300.0  # the run does cross midnight

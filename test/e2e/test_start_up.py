@@ -16,6 +16,7 @@ import sys
 import pytest
 
 from laser_station.ros import orchestrator
+from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 from laser_station.sim import engine
 
@@ -50,11 +51,11 @@ def test_a_first_answer_20_s_late_is_start_up_not_silence(tmp_path, expected, co
     s = load_scenario(ROOT / "config" / "default.yaml", SCENARIO)
     script = Path(slow_start_node.__file__)
     if composed:
-        res = orchestrator.run(s, tmp_path / "run", composed=True, node_classes={
-            "tracker": f"{script}:SlowStartTracker"})
+        res = orchestrator.run(RunPlan(s, tmp_path / "run", composed=True, node_classes={
+                    "tracker": f"{script}:SlowStartTracker"}))
     else:
-        res = orchestrator.run(s, tmp_path / "run", replace={
-            "tracker": f"{sys.executable} {script} {{params}}"})
+        res = orchestrator.run(RunPlan(s, tmp_path / "run", replace={
+                    "tracker": f"{sys.executable} {script} {{params}}"}))
     assert res.exit_code == 0, res.error
     _same_figures(res.result, expected)
     assert res.result.wall_time_s > slow_start_node.SLEEP_S
@@ -88,7 +89,7 @@ def test_a_failed_run_reads_as_one(tmp_path):
 
 def test_report_quiet_writes_the_outputs_and_prints_nothing(tmp_path):
     s = load_scenario(ROOT / "config" / "default.yaml", ["stop.max_duration_s=1200"])
-    res = orchestrator.run(s, tmp_path / "run")
+    res = orchestrator.run(RunPlan(s, tmp_path / "run"))
     assert res.exit_code == 0, res.error
     ran = json.loads((res.out_dir / "summary.json").read_text())
 

@@ -14,6 +14,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from laser_station.ros import bag as report
 from laser_station.ros import contract, orchestrator
 from laser_station.ros.cdr import force_from_cdr, stamp_ns_from_cdr, state_from_cdr
+from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 from laser_station.sim.scene import Scene
 
@@ -40,8 +41,9 @@ def read(bag_dir: Path) -> dict:
 def runs(tmp_path_factory):
     s = load_scenario(DEFAULT, SHORT)
     root = tmp_path_factory.mktemp("viz")
-    on = orchestrator.run(s, root / "on", record_mode="all")  # each claims a free domain id
-    off = orchestrator.run(s, root / "off", record_mode="all", viz=False)
+    # each claims a free domain id
+    on = orchestrator.run(RunPlan(s, root / "on", record_mode="all"))
+    off = orchestrator.run(RunPlan(s, root / "off", record_mode="all", viz=False))
     assert on.exit_code == 0 and off.exit_code == 0, (on.error, off.error)
     return s, on, off
 

@@ -14,6 +14,7 @@ import pytest
 
 from laser_station.ros import bag as report
 from laser_station.ros import orchestrator
+from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 
 pytestmark = pytest.mark.e2e
@@ -50,14 +51,14 @@ def pids(rr) -> dict:
 def cold(tmp_path_factory):
     """Each case through a graph of its own (the reference)."""
     root = tmp_path_factory.mktemp("cold")
-    return [outcome(orchestrator.run(load_scenario(f, ov), root / f"c{i}"))
+    return [outcome(orchestrator.run(RunPlan(load_scenario(f, ov), root / f"c{i}")))
             for i, (f, ov) in enumerate(CASES)]
 
 
 def test_warm_runs_equal_graphs_started_for_them(tmp_path, cold):
     order = [0, 1, 2, 0, 2]
     with orchestrator.WarmGraph() as g:
-        runs = [orchestrator.run(load_scenario(*CASES[i]), tmp_path / f"w{j}", graph=g)
+        runs = [orchestrator.run(RunPlan(load_scenario(*CASES[i]), tmp_path / f"w{j}", graph=g))
                 for j, i in enumerate(order)]
         assert g.starts == 1  # every run on the processes of the first
         domain = g.domain_id
@@ -77,28 +78,28 @@ def test_warm_runs_equal_graphs_started_for_them(tmp_path, cold):
 def test_warm_graph_starts_again_after_a_lost_node_a_failed_run_or_another_shape(tmp_path):
     s = load_scenario(DEFAULT, SHORT)
     with orchestrator.WarmGraph() as g:
-        first = orchestrator.run(s, tmp_path / "a", graph=g)
+        first = orchestrator.run(RunPlan(s, tmp_path / "a", graph=g))
         ref = outcome(first)
         os.kill(pids(first)["tracker"], signal.SIGKILL)  # lost between two runs
         time.sleep(0.3)
-        again = orchestrator.run(s, tmp_path / "b", graph=g)
+        again = orchestrator.run(RunPlan(s, tmp_path / "b", graph=g))
         assert outcome(again) == ref and g.starts == 2
         assert pids(again)["tracker"] != pids(first)["tracker"]
         # A run that fails (the fixed policy refuses a held force that is out of bounds)
         # stops the processes; the next run starts them again and is right.
-        bad = orchestrator.run(load_scenario(DEFAULT, SHORT + [
-            "integrator.policy=fixed", "debris.mass_kg=1e-9"]), tmp_path / "c", graph=g)
+        bad = orchestrator.run(RunPlan(load_scenario(DEFAULT, SHORT + [
+                    "integrator.policy=fixed", "debris.mass_kg=1e-9"]), tmp_path / "c", graph=g))
         assert bad.exit_code == orchestrator.EXIT_FAILED and "force" in bad.error
         assert g.launcher is None
-        after = orchestrator.run(s, tmp_path / "d", graph=g)
+        after = orchestrator.run(RunPlan(s, tmp_path / "d", graph=g))
         assert outcome(after) == ref and g.starts == 3
         # Another shape (no recorder: a study's runs) starts processes of that shape.
-        unrecorded = orchestrator.run(s, tmp_path / "e", record=False, graph=g)
+        unrecorded = orchestrator.run(RunPlan(s, tmp_path / "e", record=False, graph=g))
         assert unrecorded.exit_code == 0 and g.starts == 4
         assert unrecorded.result.sim_steps == first.result.sim_steps
         assert "recorder" not in pids(unrecorded)
         with pytest.raises(ValueError, match="warm graph"):
-            orchestrator.run(s, tmp_path / "f", graph=g, composed=True)
+            orchestrator.run(RunPlan(s, tmp_path / "f", graph=g, composed=True))
 
 
 def test_each_study_thread_runs_on_a_warm_graph_of_its_own(tmp_path):

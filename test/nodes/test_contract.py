@@ -7,12 +7,12 @@ import rclpy
 from rclpy.parameter import Parameter
 
 from laser_station.ros import contract
+from laser_station.ros.domain_lock import claim_domain_id
 from laser_station.ros.nodes.drag import DragNode
 from laser_station.ros.nodes.laser import LaserNode
 from laser_station.ros.nodes.propagator import PropagatorNode
 from laser_station.ros.nodes.recorder import RecorderNode
 from laser_station.ros.nodes.tracker import TrackerNode
-from laser_station.ros.orchestrator import claim_domain_id
 
 ROOT = Path(__file__).resolve().parents[2]
 NODES = {"propagator": PropagatorNode, "tracker": TrackerNode, "laser": LaserNode,

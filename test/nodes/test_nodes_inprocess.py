@@ -19,13 +19,13 @@ from std_msgs.msg import Header, String
 
 from laser_station.physics.constants import NS_PER_S
 from laser_station.ros import contract, convert
+from laser_station.ros.domain_lock import claim_domain_id
 from laser_station.ros.nodes.base import EXIT_FAILED, EXIT_REFUSED
 from laser_station.ros.nodes.drag import DragNode
 from laser_station.ros.nodes.laser import LaserNode
 from laser_station.ros.nodes.propagator import PropagatorNode
 from laser_station.ros.nodes.recorder import RecorderNode
 from laser_station.ros.nodes.tracker import TrackerNode
-from laser_station.ros.orchestrator import claim_domain_id
 from laser_station.scenario import load_scenario
 from laser_station.sim import assembly
 from laser_station.sim.lockstep import TimeMaster

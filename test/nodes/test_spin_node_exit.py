@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from laser_station.ros import orchestrator, transport
+from laser_station.ros import domain_lock, transport
 from laser_station.ros.nodes.base import exit_code_of
 
 # A node process on spin_node whose constructor, or first timer callback, raises
@@ -54,7 +54,7 @@ def test_exit_code_of(code, status, stderr, capsys):
 def ended(tmp_path_factory):
     """Each case's node process, all run at once on a domain id of their own: (where, code)
     -> the finished process."""
-    domain_id, lock = orchestrator.claim_domain_id()
+    domain_id, lock = domain_lock.claim_domain_id()
     env = transport.localhost_env(dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
                                        ROS_LOG_DIR=str(tmp_path_factory.mktemp("ros"))))
     cases = [("init", repr(REFUSAL)), ("callback", repr(REFUSAL)), ("init", "3"),

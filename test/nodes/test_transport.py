@@ -11,7 +11,7 @@ import subprocess
 import sys
 import xml.etree.ElementTree as ET
 
-from laser_station.ros import orchestrator, transport
+from laser_station.ros import domain_lock, processes, transport
 
 PROBE = """
 import sys, time, rclpy
@@ -76,9 +76,9 @@ def test_profile_is_udp_on_loopback_only():
 
 
 def test_two_processes_of_a_run_talk_without_shared_memory(tmp_path):
-    domain_id, lock = orchestrator.claim_domain_id()
+    domain_id, lock = domain_lock.claim_domain_id()
     try:
-        env = orchestrator.node_env(domain_id, tmp_path / "log")
+        env = processes.node_env(domain_id, tmp_path / "log")
         script = tmp_path / "probe.py"
         script.write_text(PROBE)
         listener = subprocess.Popen([sys.executable, str(script), str(domain_id), "listener"],

@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from laser_station.ros import orchestrator
+from laser_station.ros import domain_lock
 from laser_station.sim.output import TIMESERIES_COLUMNS
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -147,7 +147,7 @@ def test_bad_record_value_is_one_line_exit_2(tmp_path, extra, fragment):
 
 
 def test_bad_record_value_for_a_recorder_node_is_one_line_exit_2(tmp_path):
-    domain_id, lock = orchestrator.claim_domain_id()  # no other run's, should it start
+    domain_id, lock = domain_lock.claim_domain_id()  # no other run's, should it start
     try:
         proc = run_cli("node", "recorder", str(DEFAULT), "--record", "every", "--domain-id",
                        str(domain_id), "--out", str(tmp_path / "n"))
