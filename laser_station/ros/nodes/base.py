@@ -125,22 +125,26 @@ class ScenarioNode(Node):
     #: start-up, about 0.7 s of CPU).
     KERNELS: bool = True
 
+    #: A warm node's endpoints kept from run to run (``warm=True``); None for a node of one
+    #: run. A class attribute, so that rclpy's own ``Node.__init__`` (which makes endpoints)
+    #: finds it before the instance has one.
+    _pool = None
+
     def __init__(self, name: str, *, bus=None, warm: bool = False, **kwargs):
-        pool = self.__dict__.get("_pool")
-        if pool is not None and pool.rebuilding:
-            # A warm node's next run (:meth:`rebuild`): the rcl node, its services and the
-            # endpoints it will ask for again stay; the parameters are this run's file's.
-            self._reload_parameters(kwargs.get("cli_args") or [])
-        else:
-            self.bus = bus
-            super().__init__(name, **kwargs)
-            if self.KERNELS:
-                # Compile or load the numba kernels before this node appears on the graph, so
-                # that a cold cache never stalls the lockstep.
-                from laser_station.sim import engine
-                engine.warm_up()
-            if warm:
-                self._pool = _EndpointPool(self)
+        self.bus = bus
+        super().__init__(name, **kwargs)
+        if self.KERNELS:
+            # Compile or load the numba kernels before this node appears on the graph, so
+            # that a cold cache never stalls the lockstep.
+            from laser_station.sim import engine
+            engine.warm_up()
+        if warm:
+            self._pool = _EndpointPool(self)
+        self._start_run()
+
+    def _start_run(self) -> None:
+        """The run's state of the base (diagnostics, answers, exit status), then the
+        subclass's :meth:`setup`."""
         self.diagnostics_pub = self.create_publisher(
             DiagnosticArray, contract.DIAGNOSTICS.name, contract.DIAGNOSTICS.qos)
         self.exit_code = EXIT_OK
@@ -148,6 +152,13 @@ class ScenarioNode(Node):
         self.error: str | None = None  # what fail() said
         self._answers = {}  # publisher -> (t_ns, message): the last answer of each
         self._last_diag_wall = 0.0
+        self.setup()
+
+    def setup(self) -> None:
+        """A subclass's run: declare its parameters (:meth:`scenario`), build its model,
+        make its endpoints and timers. Called once at construction and, for a warm node,
+        again by :meth:`reset` for each later run, so everything a run uses is made here
+        (a plug-in may do it in its own ``__init__`` instead: it is never reset)."""
 
     def scenario(self) -> Scenario:
         """Declare this node's scenario parameters and build a validated Scenario from them."""
@@ -222,13 +233,12 @@ class ScenarioNode(Node):
         if self.bus is not None:
             callback = self.bus.guard(self, callback)
         timer = super().create_timer(timer_period_sec, callback, *args, **kwargs)
-        pool = self.__dict__.get("_pool")
-        if pool is not None:
-            pool.timers.append(timer)
+        if self._pool is not None:
+            self._pool.timers.append(timer)
         return timer
 
     def create_publisher(self, msg_type, topic, qos_profile, **kwargs):
-        pool = self.__dict__.get("_pool")
+        pool = self._pool
         key = ("pub", msg_type, topic, repr(qos_profile), tuple(sorted(kwargs)))
         if pool is not None and key in pool.free:
             return pool.take(key)
@@ -239,7 +249,7 @@ class ScenarioNode(Node):
 
     def create_subscription(self, msg_type, topic, callback, qos_profile, *, raw=False,
                             **kwargs):
-        pool = self.__dict__.get("_pool")
+        pool = self._pool
         key = ("sub", msg_type, topic, repr(qos_profile), raw, tuple(sorted(kwargs)))
         if pool is not None and key in pool.free:
             sub = pool.take(key)
@@ -251,21 +261,18 @@ class ScenarioNode(Node):
             pool.used[key] = sub
         return sub
 
-    def rebuild(self, ros_args) -> None:
-        """A warm node (made with ``warm=True``) made anew for the next run: the class's own
-        ``__init__`` runs again on this object with ``ros_args`` (the run's
-        ``--params-file``), so every attribute is the new run's, built as a new node's
-        would be; what stays is the rcl node and the endpoints the new run asks for again
-        (same type, topic and QoS: already matched, so the graph needs no discovery; their
-        callbacks are the new run's), and anything they received since is dropped. An
-        endpoint not asked for again is destroyed."""
+    def reset(self, ros_args) -> None:
+        """A warm node (made with ``warm=True``) set up for the next run: the last run's
+        parameters are forgotten and ``ros_args``' (the run's ``--params-file``) taken, then
+        the base's run state and :meth:`setup` are made again, so every attribute is the new
+        run's, as a new node's would be; what stays is the rcl node and the endpoints the
+        new run asks for again (same type, topic and QoS: already matched, so the graph needs
+        no discovery; their callbacks are the new run's), and anything they received since
+        is dropped. An endpoint not asked for again is destroyed."""
         pool = self._pool
-        pool.rebuilding = True
-        try:
-            pool.drain()
-            type(self).__init__(self, cli_args=list(ros_args), warm=True)
-        finally:
-            pool.rebuilding = False
+        pool.drain()
+        self._reload_parameters(list(ros_args))
+        self._start_run()
         pool.built()
 
     def end_run(self) -> None:
@@ -527,7 +534,7 @@ def _flat_parameters(tree: dict, prefix: str = "") -> dict:
 
 
 class _EndpointPool:
-    """A warm node's endpoints, kept from one run to the next (:meth:`ScenarioNode.rebuild`).
+    """A warm node's endpoints, kept from one run to the next (:meth:`ScenarioNode.reset`).
 
     Each one is keyed by what makes it (publisher or subscription, type, topic, QoS, raw):
     ``used`` holds those of the current run, ``free`` those of the last run not asked for
@@ -542,7 +549,6 @@ class _EndpointPool:
         self.node = node
         self.used, self.free = {}, {}
         self.timers = []
-        self.rebuilding = False
         #: Parameters the rcl node declared itself (``use_sim_time``): they stay.
         self.base_parameters = set(node._parameters)
 
@@ -584,9 +590,9 @@ def serve_node(node_class, next_job, report) -> int:
     nodes other than the propagator wait for more steps until then), ``go`` once the node may
     start (the propagator is built with the others but held until each of them is built: their
     endpoints stay on the graph from run to run, so the graph cannot tell). None from
-    ``next_job``: no more runs. The first run makes ``node_class(cli_args=ros_args, warm=True)``; each later one
-    :meth:`ScenarioNode.rebuild` s it from its own parameter file (a new node's attributes on
-    the same rcl node and endpoints). ``report(code)`` is called with each run's exit code
+    ``next_job``: no more runs. The first run makes ``node_class(cli_args=ros_args,
+    warm=True)``; each later one :meth:`ScenarioNode.reset` s it from its own parameter file
+    (a new node's attributes on the same rcl node and endpoints). ``report(code)`` is called with each run's exit code
     once its node has stopped (``on_shutdown``: the bag is closed). A run that fails destroys
     its node (the next run makes a new one; the orchestrator stops the processes anyway).
     SIGINT/SIGTERM shut the context down and end the process, as for :func:`spin_node`.
@@ -607,7 +613,7 @@ def serve_node(node_class, next_job, report) -> int:
                 if node is None:
                     node = node_class(cli_args=list(ros_args), warm=True)
                 else:
-                    node.rebuild(ros_args)
+                    node.reset(ros_args)
                 executor = EventsExecutor()
                 executor.add_node(node)
                 report(None)  # built

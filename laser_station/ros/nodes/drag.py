@@ -21,6 +21,10 @@ class DragNode(ScenarioNode):
 
     def __init__(self, name: str = "drag", **kwargs):
         super().__init__(name, **kwargs)
+
+    def setup(self) -> None:
+        """This run's drag: its scenario, model and endpoints (at construction, and again
+        at each warm :meth:`reset`)."""
         s = self.scenario()
         self.drag = assembly.make_drag(s)
         self.state_sub = self.sub(contract.STATE, self.on_state)

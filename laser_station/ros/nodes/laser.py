@@ -34,6 +34,10 @@ class LaserNode(ScenarioNode):
 
     def __init__(self, name: str = "laser", **kwargs):
         super().__init__(name, **kwargs)
+
+    def setup(self) -> None:
+        """This run's laser: its scenario, model and endpoints (at construction, and again
+        at each warm :meth:`reset`)."""
         s = self.scenario()
         self.laser = assembly.make_laser(s)
         self.perigee_target_m = assembly.perigee_target_m(s)

@@ -62,6 +62,10 @@ class PropagatorNode(ScenarioNode):
 
     def __init__(self, name: str = "propagator", **kwargs):
         super().__init__(name, **kwargs)
+
+    def setup(self) -> None:
+        """This run's propagator: its scenario, model and endpoints (at construction, and again
+        at each warm :meth:`reset`)."""
         s = self.scenario()
 
         def param(key, default, doc):

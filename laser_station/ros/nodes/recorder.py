@@ -67,6 +67,10 @@ class RecorderNode(ScenarioNode):
 
     def __init__(self, name: str = "recorder", **kwargs):
         super().__init__(name, **kwargs)
+
+    def setup(self) -> None:
+        """This run's recorder: its scenario, model and endpoints (at construction, and again
+        at each warm :meth:`reset`)."""
         s = self.scenario()  # declares the scenario parameters like every node (and validates)
 
         def param(key, default, doc):

@@ -21,6 +21,10 @@ class TrackerNode(ScenarioNode):
 
     def __init__(self, name: str = "tracker", **kwargs):
         super().__init__(name, **kwargs)
+
+    def setup(self) -> None:
+        """This run's tracker: its scenario, model and endpoints (at construction, and again
+        at each warm :meth:`reset`)."""
         s = self.scenario()
         self.tracker = assembly.make_tracker(s)
         self.station_id = s.station.name
