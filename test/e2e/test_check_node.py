@@ -24,6 +24,7 @@ BAD_TRACKER = f"{PY} {ROOT}/test/e2e/bad_tracker_node.py"
 
 # The Phipps example is the core pulsed laser with another coupling law: it needs pulsed.
 NEEDS = {EXAMPLES["laser"]: ["--set", "laser.model=pulsed"]}
+NETWORK = ["--scenario", str(ROOT / "config" / "examples" / "network.yaml")]
 
 
 def _start(role, command):
@@ -31,13 +32,17 @@ def _start(role, command):
     args = [PY, "-m", "laser_station.cli", "check-node", role]
     if command:
         args += [command, *NEEDS.get(command, [])]
+    if "/" in role:  # a station of the example network, checked in that station's view
+        args += NETWORK
     return subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             cwd=ROOT)
 
 
 CONFORMING = [("tracker", None), ("laser", None), ("drag", None),
               ("tracker", EXAMPLES["tracker"]), ("laser", EXAMPLES["laser"]),
-              ("srp", EXAMPLES["srp"])]
+              ("srp", EXAMPLES["srp"]),
+              # Issue 19: a network station's node (a FileNotFoundError on its log path).
+              ("metsahovi/tracker", None), ("potsdam/laser", None)]
 BROKEN = [("drag", f"{BAD} nan"), ("drag", f"{BAD} frame"), ("tracker", f"{BAD_TRACKER} nan"),
           ("tracker", f"{BAD_TRACKER} inf"), ("tracker", f"{BAD_TRACKER} frame")]
 
