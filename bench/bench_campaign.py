@@ -22,8 +22,9 @@ import time
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from laser_station.app import output  # noqa: E402
 from laser_station.scenario import load_scenario  # noqa: E402
-from laser_station.sim import engine, output  # noqa: E402
+from laser_station.sim import engine  # noqa: E402
 
 DEFAULT = ROOT / "config" / "default.yaml"
 

@@ -409,13 +409,13 @@ def _simulate(args) -> int:
 
 
 def _simulate_held(args, release) -> int:
+    from laser_station.app import output
     from laser_station.progress import PerigeeProgress
     from laser_station.sim import engine
-    from laser_station.sim import output as results
 
     scenario = load_scenario(args.scenario, args.overrides)
     _check_out_dir(args.out or Path("runs"), "--out" if args.out else "the output folder")
-    out_dir = args.out or results.new_run_dir("runs", "reference" if args.reference
+    out_dir = args.out or output.new_run_dir("runs", "reference" if args.reference
                                               else "simulate")
     try:
         # Every kernel loaded while the signals are held: a Ctrl-C inside numba's loading
@@ -459,7 +459,7 @@ def _study(args) -> int:
 
 def _study_held(args, release) -> int:
     from laser_station import studies as sweep
-    from laser_station.sim import output as results
+    from laser_station.app import output
 
     made = []  # the folders this study made (removed again if it is refused and they are empty)
     axes = dists = None
@@ -490,7 +490,7 @@ def _study_held(args, release) -> int:
         _check_out_dir(args.out or Path("runs"), "--out" if args.out else "the output folder")
         if args.out is None:
             made = [] if Path("runs").exists() else [Path("runs")]
-            out_dir = results.new_run_dir("runs", args.command)
+            out_dir = output.new_run_dir("runs", args.command)
             made.append(out_dir)
         else:
             out_dir = Path(args.out)
@@ -573,9 +573,9 @@ def _study_written(args, sweep, out_dir, keys, runs, outcomes, jobs, workers, wa
 def _write_results(result, out_dir) -> dict | None:
     """``output.write_all``; None, its failure said in one line, if writing fails (a full
     disk, a folder made read-only meanwhile)."""
-    from laser_station.sim import output as results
+    from laser_station.app import output
     try:
-        return results.write_all(result, out_dir)
+        return output.write_all(result, out_dir)
     except OSError as exc:
         _error(f"writing the results to {cut_text(str(out_dir))} failed "
                f"({exc.strerror or exc})")
@@ -626,10 +626,10 @@ def _run(args) -> int:
 
 
 def _run_held(args) -> int:
+    from laser_station.app import output
     from laser_station.progress import PerigeeProgress
     from laser_station.ros import orchestrator
     from laser_station.ros.roles import BUILTIN_ROLES, STATION_ROLES
-    from laser_station.sim import output as results
 
     scenario = load_scenario(args.scenario, args.overrides)
     _check_record(args.record)
@@ -650,7 +650,7 @@ def _run_held(args) -> int:
     _check_roles(scenario, list(replace) + list(args.external))
     _check_domain_id(args.domain_id)
     _check_out_dir(args.out or Path("runs"), "--out" if args.out else "the output folder")
-    out_dir = args.out or results.new_run_dir("runs", "run")
+    out_dir = args.out or output.new_run_dir("runs", "run")
     try:
         orchestrator.check_out_dir(out_dir)
     except orchestrator.RunError as exc:
@@ -689,11 +689,11 @@ def _run_held(args) -> int:
 
 
 def _report(args) -> int:
-    from laser_station.ros import bag as report
+    from laser_station.ros import bag
     _check_out_dir(args.out)
     try:
-        result = report.result_from_bag(args.bag)
-    except report.BagError as exc:
+        result = bag.result_from_bag(args.bag)
+    except bag.BagError as exc:
         _error(exc)
         return EXIT_FAILED
     out_dir = args.out or args.bag.parent
@@ -709,7 +709,7 @@ def _report(args) -> int:
 
 
 def _passes(args) -> int:
-    from laser_station.sim import passes
+    from laser_station.app import passes
 
     scenario = load_scenario(args.scenario, args.overrides)
     part = None if args.csv is None else _csv_target(args.csv)
@@ -761,7 +761,7 @@ def _reproduce(args) -> int:
 
 
 def _budget(args) -> int:
-    from laser_station.sim import budget
+    from laser_station.app import budget
 
     scenario = load_scenario(args.scenario, args.overrides)
     check_pulsed_target(scenario)  # the budget is the pulsed laser's, whatever laser.model
@@ -829,10 +829,10 @@ def _schema(args) -> int:
 def _node(args) -> int:
     import os
 
+    from laser_station.app import output
     from laser_station.ros import roles as graph
     from laser_station.ros.nodes.base import END_WITH_RUN_VAR, write_params_file
     from laser_station.ros.processes import node_env
-    from laser_station.sim import output as results
 
     scenario = load_scenario(args.scenario, args.overrides)
     _check_record(args.record)
@@ -853,7 +853,7 @@ def _node(args) -> int:
                             "(or ROS_DOMAIN_ID)")
     label = args.role.replace("/", ".")
     _check_out_dir(args.out or Path("runs"), "--out" if args.out else "the output folder")
-    out_dir = (args.out or results.new_run_dir("runs", f"node-{label}")).resolve()
+    out_dir = (args.out or output.new_run_dir("runs", f"node-{label}")).resolve()
     (out_dir / "logs").mkdir(parents=True, exist_ok=True)
     params_file = out_dir / "params.yaml"
     write_params_file(params_file, scenario, graph.params_for(

@@ -2,9 +2,11 @@
 
 - No module of laser_station outside ``laser_station/ros/`` imports rclpy, rosidl or a
   ``*_msgs`` package; ``laser_station/cli.py`` enters ros/ only inside functions.
-- ``laser_station/physics/`` imports neither ``laser_station.sim``, ``laser_station.ros``,
-  the scenario nor rosbags: formulas only.
-- ``laser_station/sim/`` imports no ``laser_station.ros``.
+- ``laser_station/physics/`` imports neither ``laser_station.sim``, ``laser_station.app``,
+  ``laser_station.ros``, the scenario nor rosbags: formulas only.
+- ``laser_station/sim/`` (the engine) imports neither ``laser_station.ros`` nor
+  ``laser_station.app`` (the layer above it: files, plots, tables, the viewer's scene).
+- ``laser_station/app/`` imports no ``laser_station.ros``.
 - No two modules import each other, directly or round a circle (module-level imports).
 """
 
@@ -35,6 +37,12 @@ def _is_ros(name: str) -> bool:
     return top.endswith("_msgs") or top in ROS_LIBS
 
 
+def _imports_of(path: Path, packages: tuple) -> list:
+    """(line, name) of every import of ``path`` (nested ones too) from one of ``packages``."""
+    return [(line, n) for line, n in _imports(path)
+            if any(n == p or n.startswith(p + ".") for p in packages)]
+
+
 def _module_name(path: Path) -> str:
     rel = path.relative_to(PKG.parent).with_suffix("")
     parts = list(rel.parts)
@@ -50,7 +58,8 @@ OUTSIDE_ROS = [p for p in MODULES if "ros" not in p.relative_to(PKG).parts]
 def test_layout_found():
     names = {_module_name(p) for p in MODULES}
     for needed in ("laser_station.physics.fast", "laser_station.sim.engine",
-                   "laser_station.sim.lockstep", "laser_station.ros.nodes.propagator",
+                   "laser_station.sim.lockstep", "laser_station.app.output",
+                   "laser_station.ros.nodes.propagator",
                    "laser_station.thesis.baseline", "laser_station.reproduce"):
         assert needed in names, needed
     assert len(OUTSIDE_ROS) >= 25, OUTSIDE_ROS
@@ -69,15 +78,22 @@ def test_no_ros_import_outside_ros(path):
 def test_physics_is_formulas_only(path):
     bad = [(line, n) for line, n in _imports(path)
            if n.split(".")[0] == "rosbags" or n.startswith(("laser_station.sim",
+                                                            "laser_station.app",
                                                             "laser_station.ros",
                                                             "laser_station.scenario"))]
     assert not bad, f"physics/{path.name} imports {bad}"
 
 
 @pytest.mark.parametrize("path", sorted((PKG / "sim").rglob("*.py")), ids=lambda p: p.name)
-def test_sim_does_not_import_ros(path):
-    bad = [(line, n) for line, n in _imports(path) if n.startswith("laser_station.ros")]
+def test_sim_imports_neither_ros_nor_app(path):
+    bad = _imports_of(path, ("laser_station.ros", "laser_station.app"))
     assert not bad, f"sim/{path.name} imports {bad}"
+
+
+@pytest.mark.parametrize("path", sorted((PKG / "app").rglob("*.py")), ids=lambda p: p.name)
+def test_app_does_not_import_ros(path):
+    bad = _imports_of(path, ("laser_station.ros",))
+    assert not bad, f"app/{path.name} imports {bad}"
 
 
 def _graph() -> dict:
@@ -133,5 +149,10 @@ def test_detectors_can_fail(tmp_path):
     p.write_text("import numpy\nfrom nav_msgs.msg import Odometry\nimport rclpy.node\n")
     assert [n for _, n in _imports(p) if _is_ros(n)] == ["nav_msgs.msg", "nav_msgs.msg.Odometry",
                                                         "rclpy.node"]
+    up = tmp_path / "up.py"  # a sim module reaching the layer above it, inside a function
+    up.write_text("import numpy\ndef f():\n    from laser_station.app import output\n"
+                  "    import laser_station.applied\n")
+    assert _imports_of(up, ("laser_station.ros", "laser_station.app")) == [
+        (3, "laser_station.app"), (3, "laser_station.app.output")]
     assert _cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
     assert _cycle({"a": {"b"}, "b": set()}) is None

@@ -410,6 +410,33 @@ def _kepler_residual(chi, r0_m, sigma0, alpha, sqrt_mu_dt):
     return f_val, r_m, z, c2, c3
 
 
+def _close_open_brackets(lo, hi, dt_red, r0_m, sigma0, alpha, sqrt_mu_dt):
+    """Close the open ends of the non-elliptic brackets of :func:`kepler_propagate`'s chi.
+
+    Doubling up from well below the root: chi <= sqrt(mu) |dt| / rp, and the small-time
+    estimate sqrt(mu) dt / r0 is within r0 / rp of that bound. Returns ``(lo, hi)``.
+    """
+    guess = sqrt_mu_dt / r0_m
+    open_hi = ~np.isfinite(hi)
+    open_lo = ~np.isfinite(lo)
+    trial = guess * 2.0**-20
+    trial = np.where(np.abs(trial) >= 1e-280, trial, np.copysign(1e-280, dt_red))  # tiny dt
+    trial = np.where(open_hi | open_lo, trial, 0.0)
+    for _ in range(200):
+        if not (np.any(open_hi) or np.any(open_lo)):
+            break
+        f_trial = _kepler_residual(trial, r0_m, sigma0, alpha, sqrt_mu_dt)[0]
+        # dt > 0 (upper end open): F(trial) < 0 is a new lower end, F >= 0 closes the bracket.
+        lo = np.where(open_hi & (f_trial < 0.0), trial, lo)
+        hi = np.where(open_hi & (f_trial >= 0.0), trial, hi)
+        hi = np.where(open_lo & (f_trial > 0.0), trial, hi)
+        lo = np.where(open_lo & (f_trial <= 0.0), trial, lo)
+        open_hi = ~np.isfinite(hi)
+        open_lo = ~np.isfinite(lo)
+        trial = np.where(open_hi | open_lo, 2.0 * trial, trial)
+    return lo, hi
+
+
 def kepler_propagate(r0_eci_m, v0_eci_m_s, dt_s, mu_m3_s2=MU_EARTH_m3_s2, max_iter=100):
     """Two-body state after ``dt_s`` by universal-variable Kepler propagation.
 
@@ -474,26 +501,7 @@ def kepler_propagate(r0_eci_m, v0_eci_m_s, dt_s, mu_m3_s2=MU_EARTH_m3_s2, max_it
     lo = np.where(elliptic, -chi_span, np.where(dt_red < 0.0, -np.inf, 0.0))
     hi = np.where(elliptic, chi_span, np.where(dt_red > 0.0, np.inf, 0.0))
 
-    # Non-elliptic: bracket by doubling up from well below the root. chi <= sqrt(mu) |dt| / rp,
-    # and the small-time estimate sqrt(mu) dt / r0 is within r0 / rp of that bound.
-    guess = sqrt_mu_dt / r0_m
-    open_hi = ~np.isfinite(hi)
-    open_lo = ~np.isfinite(lo)
-    trial = guess * 2.0**-20
-    trial = np.where(np.abs(trial) >= 1e-280, trial, np.copysign(1e-280, dt_red))  # tiny dt
-    trial = np.where(open_hi | open_lo, trial, 0.0)
-    for _ in range(200):
-        if not (np.any(open_hi) or np.any(open_lo)):
-            break
-        f_trial = _kepler_residual(trial, r0_m, sigma0, alpha, sqrt_mu_dt)[0]
-        # dt > 0 (upper end open): F(trial) < 0 is a new lower end, F >= 0 closes the bracket.
-        lo = np.where(open_hi & (f_trial < 0.0), trial, lo)
-        hi = np.where(open_hi & (f_trial >= 0.0), trial, hi)
-        hi = np.where(open_lo & (f_trial > 0.0), trial, hi)
-        lo = np.where(open_lo & (f_trial <= 0.0), trial, lo)
-        open_hi = ~np.isfinite(hi)
-        open_lo = ~np.isfinite(lo)
-        trial = np.where(open_hi | open_lo, 2.0 * trial, trial)
+    lo, hi = _close_open_brackets(lo, hi, dt_red, r0_m, sigma0, alpha, sqrt_mu_dt)
 
     # Safeguarded Newton (rtsafe, Press et al. 2007 Sec. 9.4): bisect when a Newton step leaves
     # the bracket or does not halve the step before last. Start from Vallado's elliptic guess

@@ -65,7 +65,7 @@ def reproduce(out_dir: str | Path, quick: bool = False, workers: int = 2,
     R["derived"] = derived.derive(R)
     R["workers"] = workers
     R["platform"] = {"machine": platform.machine(), "python": platform.python_version()}
-    R["figures"] = (compute._timed("figures", figures.write_figures, R, out_dir)
+    R["figures"] = (compute.timed("figures", figures.write_figures, R, out_dir)
                     if write_figures else [])
     R["wall_time_s"] = time.perf_counter() - t0
     R["published"] = PUBLISHED

@@ -134,8 +134,7 @@ def models() -> dict:
         "drag_phase_percent_of_lifetime": 100.0 * (1.0 - (1.0 - drop) ** 2),
         "reference_pulse_duration_ns": case.reference_pulse_duration_ns,
         "thesis_inclination_deg": case.inclination_deg,
-        # The thesis algorithm's integration floor (a private constant of algorithm.py).
-        "thesis_floor_radius_km": algorithm._FLOOR_RADIUS_m / 1e3,
+        "thesis_floor_radius_km": algorithm.FLOOR_RADIUS_m / 1e3,
         "propagation_vector": k.tolist(),
         "circular_speed_km_s": R0_m * orbits.mean_motion_rad_s(R0_m) / 1e3,
         "physical_dv_per_engagement_per_dyne_W_m_s":
@@ -688,7 +687,8 @@ def _check_eq_3_35() -> dict:
 
 # --- Everything ------------------------------------------------------------------------------
 
-def _timed(name, fn, *args):
+def timed(name, fn, *args):
+    """``fn(*args)``, with its wall time logged under ``name``."""
     t0 = time.perf_counter()
     out = fn(*args)
     log.info("reproduce: %s: %.1f s", name, time.perf_counter() - t0)
@@ -710,17 +710,17 @@ def compute(quick: bool = False, workers: int = 2, progress: bool = True,
                             "earth_radius_km": R_EARTH_WGS84_m / 1e3,
                             "mu_m3_s2": MU_EARTH_m3_s2}
     with Runner(workers, progress) as run:
-        R["fig_3_4"] = _timed("Fig 3.4", section_fig_3_4)
+        R["fig_3_4"] = timed("Fig 3.4", section_fig_3_4)
         if not quick:
-            R["fig_3_5_3_6"] = _timed("Fig 3.5 and 3.6", section_fig_3_5_3_6)
-            R["fig_3_7"] = _timed("Fig 3.7", section_fig_3_7)
+            R["fig_3_5_3_6"] = timed("Fig 3.5 and 3.6", section_fig_3_5_3_6)
+            R["fig_3_7"] = timed("Fig 3.7", section_fig_3_7)
             R["table_4_1"] = section_table_4_1(run, g)
         R["table_4_2"] = section_table_4_2(run, series=0 if quick else g.series_points)
         R["table_4_3"] = section_table_4_3(run, series=0 if quick else g.series_points)
         if not quick:
             R["fig_4_1"] = section_fig_4_1(run, g)
             R["fig_4_8"] = section_fig_4_8(run, g)
-            R["j2_wiggle"] = _timed("J2 wiggle", section_j2_wiggle)
+            R["j2_wiggle"] = timed("J2 wiggle", section_j2_wiggle)
         R["drag_only"] = section_drag_only(run)
         R["checks"] = section_checks(run, g)
     R["compute_wall_time_s"] = time.perf_counter() - t0

@@ -8,7 +8,7 @@ and ``/diagnostics``; the recorder notes its mode in the bag's ``custom_data``
 recorded ``tracker/track`` messages (what the run's tracker said, whichever node it was) and
 keeps the steps of the same rule as ``simulate``; the figures come from the summary, or, for a
 bag cut short (a crash, Ctrl-C), from the recorded steps replayed through the propagator's own
-:class:`~laser_station.sim.lockstep.Ledger`. A ``passes`` bag keeps every step of every pass
+:class:`~laser_station.sim.ledger.Ledger`. A ``passes`` bag keeps every step of every pass
 and the steps beside it, so its passes, engagements, laser-on time and delta-v replay exactly;
 what needs every step (the target's cooling between passes, a de-orbit crossing between kept
 steps) is replayed approximately, and the result says so (``figures_note``,
@@ -30,7 +30,7 @@ from laser_station.physics.constants import NS_PER_S
 from laser_station.ros import contract
 from laser_station.scenario import Scenario, cut_text, load_scenario
 from laser_station.sim import assembly
-from laser_station.sim.lockstep import Ledger
+from laser_station.sim.ledger import Ledger
 from laser_station.sim.result import Figures, SimResult, StepRecorder
 from laser_station.sim.roles import Beam
 
@@ -349,7 +349,7 @@ def _series(s: Scenario, stamps, states, tracks, laser_f, drag_f, beams=None) ->
         with np.errstate(invalid="ignore"):
             el = np.arcsin(np.clip(np.sum(up_eci * los, axis=0) / range_m, -1.0, 1.0))
         per_station.append((assembly.make_tracker(view), el, range_m))
-    prop = assembly.make_propagator(s)
+    orbit = assembly.make_orbit_stepper(s)
     for k, t_ns in enumerate(stamps):
         y = states[t_ns]
         t = t_ns / NS_PER_S  # as the time master has it
@@ -361,7 +361,7 @@ def _series(s: Scenario, stamps, states, tracks, laser_f, drag_f, beams=None) ->
             fired = fired or on
             geo = tracker.track(t, y[:3], y[3:]).elevation_rad
             rows.append((float(el[k]), float(range_m[k]), geo, on, f_l))
-        active = fired or any(prop.visible(t, y))
+        active = fired or any(orbit.visible(t, y))
         rec.add(t_ns, y, rows, drag_f.get(t_ns, zero),
                 None if beams is None else [None if b is None else b[t_ns] for b in beams],
                 active)
@@ -374,8 +374,8 @@ def replay_figures(s: Scenario, stamps, states, laser_f, beams=None) -> Figures:
     ``laser_f``: one {t_ns: force} per station, in the scenario's station order; ``beams``:
     one {t_ns: Beam} per station (None for a station without a pulsed laser), or None.
     """
-    prop = assembly.make_propagator(s)
-    ledger = Ledger(prop.mass_kg, prop.perigee_target_m - prop.model.r_earth_m,
+    orbit = assembly.make_orbit_stepper(s)
+    ledger = Ledger(orbit.mass_kg, orbit.perigee_target_m - orbit.model.r_earth_m,
                     s.station_names(), assembly.target_heat(s) if beams is not None else None)
     for k, t_ns in enumerate(stamps):
         if k:
@@ -383,5 +383,5 @@ def replay_figures(s: Scenario, stamps, states, laser_f, beams=None) -> Figures:
             ledger.step(a, t_ns - a, [f[a] for f in laser_f],
                         None if beams is None else [None if b is None else b[a] for b in beams])
         y = states[t_ns]
-        ledger.observe(t_ns, prop.perigee_altitude_m(y), prop.visible(t_ns / NS_PER_S, y))
+        ledger.observe(t_ns, orbit.perigee_altitude_m(y), orbit.visible(t_ns / NS_PER_S, y))
     return ledger.figures()

@@ -113,7 +113,7 @@ DIAGNOSTICS = TopicSpec("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", Q
                         "node status: firing, engagement count, energy, elements, step rate",
                         lockstep=False)
 
-# What a viewer shows (``sim.scene``, drawn by the recorder from the steps it records): not in
+# What a viewer shows (``app.scene``, drawn by the recorder from the steps it records): not in
 # the lockstep, at a rate of simulated time.
 QOS_VIEW = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                       reliability=ReliabilityPolicy.RELIABLE,
@@ -123,7 +123,7 @@ VIZ_MARKERS = TopicSpec("viz/markers", "visualization_msgs/msg/MarkerArray", QOS
                         FRAME_ECI, "m",
                         "the scene for a 3D panel, every marker in eci (display frame 'eci'): "
                         "the Earth, the debris and its trail, each station, its visibility cone "
-                        "at epsilon and its beam while it fires (sim.scene); the first marker "
+                        "at epsilon and its beam while it fires (app.scene); the first marker "
                         "is DELETEALL, so each array is the whole scene at its stamp",
                         lockstep=False)
 VIZ_FIX = TopicSpec("viz/subsatellite", "sensor_msgs/msg/NavSatFix", QOS_VIEW, "recorder",

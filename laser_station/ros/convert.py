@@ -158,7 +158,7 @@ def track_problem(msg: Odometry, expected_ns: int | None) -> str | None:
         The track: line of sight (m) and relative velocity (m/s) in eci.
     expected_ns : int or None, ns
         The stamp it must carry (the step's); None: not checked (a consumer that pairs
-        tracks with states by stamp judges the stamp itself, ``sim.lockstep.StampPairing``).
+        tracks with states by stamp judges the stamp itself, ``sim.pairing.StampPairing``).
 
     Returns
     -------

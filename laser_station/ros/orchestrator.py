@@ -370,19 +370,19 @@ class _Run:
             self.domain_lock.close()
         return exit_codes
 
-    def _write_results(self, bag, error, interrupted) -> str | None:
+    def _write_results(self, bag_dir, error, interrupted) -> str | None:
         """The run's figures (from the bag, or from the summary topic without one) into
         summary.json and the plots; the error line (a bag that cannot be read is one)."""
-        from laser_station.ros import bag as report
-        from laser_station.sim import output as results
+        from laser_station.app import output
+        from laser_station.ros import bag
         plan, s = self.plan, self.s
         wall_s = time.monotonic() - self.wall0
         self.result = None
-        if plan.record and bag.exists():
+        if plan.record and bag_dir.exists():
             try:
-                self.result = report.result_from_bag(bag, wall_time_s=wall_s,
-                                                     interrupted=interrupted)
-            except report.BagError as exc:
+                self.result = bag.result_from_bag(bag_dir, wall_time_s=wall_s,
+                                                  interrupted=interrupted)
+            except bag.BagError as exc:
                 error = error or str(exc)
         elif not plan.record or "recorder" in self.external:  # no bag: from /diagnostics
             self.result = self.monitor.result(s, wall_s, interrupted)
@@ -393,7 +393,7 @@ class _Run:
             # both (the bag alone would call any campaign cut short interrupted).
             self.result.interrupted = interrupted
             self.result.error, self.result.ros_domain_id = error, self.domain_id
-            results.write_all(self.result, self.out_dir)
+            output.write_all(self.result, self.out_dir)
         return error
 
 

@@ -1,4 +1,4 @@
-"""The viewer's messages: ``sim.scene`` shapes as visualization_msgs/MarkerArray, the
+"""The viewer's messages: ``app.scene`` shapes as visualization_msgs/MarkerArray, the
 sub-satellite point as sensor_msgs/NavSatFix, the numbers to plot as sensor_msgs/JointState
 (the recorder publishes and records them)."""
 
@@ -14,7 +14,7 @@ _KINDS = {"sphere": Marker.SPHERE, "line_strip": Marker.LINE_STRIP,
 
 
 def marker_array(t_ns: int, shapes) -> MarkerArray:
-    """A MarkerArray of ``sim.scene`` shapes, stamped ``t_ns``, frame eci, a DELETEALL first."""
+    """A MarkerArray of ``app.scene`` shapes, stamped ``t_ns``, frame eci, a DELETEALL first."""
     sec, nanosec = divmod(t_ns, convert.NS_PER_S)
     clear = Marker(action=Marker.DELETEALL)
     clear.header.frame_id = contract.FRAME_ECI

@@ -5,8 +5,10 @@
 - :mod:`~laser_station.sim.lockstep`: the time master, its ledger, the step barrier, pairing;
 - :mod:`~laser_station.sim.engine`: ``simulate`` and ``simulate_reference``;
 - :mod:`~laser_station.sim.reference`: the continuous reference integration with events;
-- :mod:`~laser_station.sim.result`: the figures and results of a run (one type);
-- :mod:`~laser_station.sim.output`: ``summary.json``, ``timeseries.csv`` and plots.
+- :mod:`~laser_station.sim.result`: the figures and results of a run (one type).
+
+What the commands make of these results (files, plots, tables, the viewer's scene) is one
+layer up, in :mod:`laser_station.app`; nothing here imports it.
 
 Nothing here imports rclpy or a message package (a test checks it); ``laser_station.ros``
 wraps these objects in nodes.

@@ -44,12 +44,12 @@ from laser_station.sim.roles import (
     DragModel,
     LaserController,
     MsisDragModel,
-    Propagator,
+    OrbitStepper,
     PulsedLaserController,
     PulsedLimits,
-    StepPolicy,
     Tracker,
 )
+from laser_station.sim.stepping import StepPolicy
 
 
 def initial_state(s: Scenario) -> np.ndarray:
@@ -230,7 +230,7 @@ class Roles:
     trackers: dict
     lasers: dict
     drag: DragModel
-    propagator: Propagator
+    orbit_stepper: OrbitStepper
 
     @property
     def tracker(self) -> Tracker:
@@ -334,8 +334,9 @@ def station_models(s: Scenario) -> list[fast.ForceModel]:
     return [force_model(view) for view in s.station_views()]
 
 
-def make_propagator(s: Scenario, models: list | None = None) -> Propagator:
-    """The propagator role (time master) with its step policy over every station."""
+def make_orbit_stepper(s: Scenario, models: list | None = None) -> OrbitStepper:
+    """The orbit's stepper (the time master's dynamics) with its step policy over every
+    station."""
     models = models or station_models(s)
     it = s.integrator
     timers, pulsed = [], []
@@ -356,13 +357,13 @@ def make_propagator(s: Scenario, models: list | None = None) -> Propagator:
     gains = [area_matrix_m2(view) / s.debris.mass_kg for view in s.station_views()]
     hold = fast.StationNetwork(tuple(dataclasses.replace(m, laser_gain_m_s2=g)
                                      for m, g in zip(models, gains)))
-    return Propagator(models[0], s.debris.mass_kg, models[0].perigee_target_m, policy,
+    return OrbitStepper(models[0], s.debris.mass_kg, models[0].perigee_target_m, policy,
                       hold_network=hold.packed, gain_m2_kg=gains)
 
 
 def build_roles(s: Scenario) -> Roles:
-    """Every station's tracker and laser controller, the drag model and the propagator."""
+    """Every station's tracker and laser controller, the drag model and the orbit stepper."""
     views, models = s.station_views(), station_models(s)
     return Roles(trackers={v.station.name: make_tracker(v, m) for v, m in zip(views, models)},
                  lasers={v.station.name: make_laser(v) for v in views},
-                 drag=make_drag(s, models[0]), propagator=make_propagator(s, models))
+                 drag=make_drag(s, models[0]), orbit_stepper=make_orbit_stepper(s, models))

@@ -55,7 +55,7 @@ def simulate(s: Scenario, progress: Callable[[float, float, int], None] | None =
     stations = [(roles.trackers[n], roles.lasers[n], laser_key(s, n)) for n in names]
     lasers = [key for _, _, key in stations]
     drag = roles.drag
-    tm = TimeMaster(roles.propagator, initial_state(s), round(s.stop.max_duration_s * NS_PER_S),
+    tm = TimeMaster(roles.orbit_stepper, initial_state(s), round(s.stop.max_duration_s * NS_PER_S),
                     names, target_heat(s))
     pulsed = tm.ledger.heat is not None
     rec = StepRecorder(names, s.output.decimate_s, s.output.max_rows)

@@ -87,6 +87,21 @@ def _conditions(models, t_s: float, y: np.ndarray, event: Event, direction: int,
     return visible, approaching, reached
 
 
+def _note_firing(t: float, firing, was_firing, was_any: bool, suffix, events: list,
+                 intervals: list) -> bool:
+    """Log each station's firing start or stop at ``t`` and open or close the engagement
+    interval (any station firing); return whether any station fires."""
+    for j, (now, before) in enumerate(zip(firing, was_firing)):
+        if now != before:
+            events.append((t, ("fire_start" if now else "fire_stop") + suffix[j]))
+    any_firing = any(firing)
+    if any_firing and not was_any:
+        intervals.append([t, t])
+    elif was_any and not any_firing:
+        intervals[-1][1] = t
+    return any_firing
+
+
 def run_reference(model, policy, y0: np.ndarray, t_end_s: float, rtol: float = 1e-10,
                   atol_m: float = 1e-3, progress: Callable[[float, float], None] | None = None,
                   names=None) -> ReferenceResult:
@@ -143,13 +158,11 @@ def run_reference(model, policy, y0: np.ndarray, t_end_s: float, rtol: float = 1
     t_end_s = float(t_end_s)
     mu = models[0].mu_m3_s2
     r_earth_m = models[0].r_earth_m
-    events: list = []
-    intervals: list = []
+    events, intervals = [], []  # (t, name); [start, end] of the engagements, any station
     steps = segments = 0
     on_time_s = 0.0
     station_on_s = [0.0] * n_st
-    deorbit_t = math.nan
-    h = math.nan
+    deorbit_t = h = math.nan
     event, direction, stations = Event.NONE, 0, ()
     visible, approaching, reached = _conditions(models, t, y, event, direction, stations)
     was_firing = [False] * n_st
@@ -157,22 +170,11 @@ def run_reference(model, policy, y0: np.ndarray, t_end_s: float, rtol: float = 1
     while True:
         if t >= t_end_s and not reached:
             # The run ends here: close the engagements without asking the policies again.
-            for j in range(n_st):
-                if was_firing[j]:
-                    events.append((t, "fire_stop" + suffix[j]))
-            if was_any:
-                intervals[-1][1] = t
+            _note_firing(t, [False] * n_st, was_firing, was_any, suffix, events, intervals)
             break
         firing = [p.update(t, visible[j], approaching[j], reached)
                   for j, p in enumerate(policies)]
-        for j in range(n_st):
-            if firing[j] != was_firing[j]:
-                events.append((t, ("fire_start" if firing[j] else "fire_stop") + suffix[j]))
-        any_firing = any(firing)
-        if any_firing and not was_any:
-            intervals.append([t, t])
-        elif was_any and not any_firing:
-            intervals[-1][1] = t
+        any_firing = _note_firing(t, firing, was_firing, was_any, suffix, events, intervals)
         was_firing, was_any = firing, any_firing
         if reached:
             deorbit_t = t
@@ -190,9 +192,7 @@ def run_reference(model, policy, y0: np.ndarray, t_end_s: float, rtol: float = 1
         steps += seg.steps
         if any_firing:
             on_time_s += seg.t_s - t
-            for j in range(n_st):
-                if firing[j]:
-                    station_on_s[j] += seg.t_s - t
+            station_on_s = [on + (seg.t_s - t) if f else on for on, f in zip(station_on_s, firing)]
         t, y, h = seg.t_s, seg.y, seg.h_next_s
         event, direction, stations = seg.event, seg.direction, seg.stations
         name = _EVENT_NAMES.get((event, direction), event.name.lower())

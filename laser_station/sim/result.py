@@ -1,7 +1,7 @@
 """What a run produces: its figures (one type for every mode) and its per-step time series.
 
 :class:`Figures` is the one place where the numbers of ``summary.json`` live. The stepping
-engine and the propagator node both take them from :class:`~laser_station.sim.lockstep.Ledger`;
+engine and the propagator node both take them from :class:`~laser_station.sim.ledger.Ledger`;
 the reference mode fills the same type from its events; the node graph carries them as JSON on
 the latched summary topic (:meth:`Figures.to_json` / :meth:`Figures.from_json`), never as text
 parsed back. :class:`SimResult` adds what a run has beside its figures (mode, wall time, the
@@ -183,7 +183,7 @@ class SeriesRule:
 
     - it is *active*, or the step just before or just after it is: active means a station
       sees the debris at or above its epsilon (the propagator's geometry,
-      ``Propagator.visible``, from which the ledger counts passes) or a laser force is not
+      ``OrbitStepper.visible``, from which the ledger counts passes) or a laser force is not
       zero (the ledger's laser-on test);
     - it is the first step in its interval ``[n D, (n + 1) D)`` of simulated time,
       D = ``decimate_s`` (D = 0 keeps every step);

@@ -9,14 +9,15 @@ Lockstep at step k (time ``t_k``, state ``y_k``):
 2. ``LaserController.command(track)`` (or ``PulsedLaserController``'s) -> laser force (N,
    eci), zero when not firing; the pulsed one also keeps its :class:`Beam` of the step;
 3. ``DragModel.force(t_k, r, v)`` -> drag force (N, eci);
-4. ``Propagator.step_size_ns(t_k, y_k)`` and ``Propagator.step(y_k, dt, forces)`` -> ``y_k+1``
-   with the summed force held constant over the step.
+4. ``OrbitStepper.step_size_ns(t_k, y_k)`` and ``OrbitStepper.step(y_k, dt, forces)`` ->
+   ``y_k+1`` with the summed force held constant over the step (the time master,
+   ``sim.lockstep.TimeMaster``, runs it).
 """
 
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 import math
 from typing import NamedTuple
 
@@ -24,12 +25,12 @@ import numpy as np
 
 from laser_station.physics import fast
 from laser_station.physics.atmosphere import NrlmsisPoint, SpaceWeather
-from laser_station.physics.constants import OMEGA_EARTH_GMST_rad_s
 from laser_station.physics.engagement import EngagementPolicy
-from laser_station.physics.fast import stepping as fast_stepping
 from laser_station.physics.frames import EarthRotation, ecef_to_geodetic_bowring
 from laser_station.physics.laser import laser_force_N
 from laser_station.physics.pulsed import PulsedLaser, TargetHeat
+from laser_station.sim.ledger import in_view, perigee_altitude_m
+from laser_station.sim.stepping import StepPolicy
 
 
 class Track(NamedTuple):
@@ -83,7 +84,7 @@ class Tracker:
         """Line of sight and relative velocity at ``t_s``; NaN vectors below epsilon."""
         g = fast.line_of_sight(t_s, np.concatenate((r_eci_m, v_eci_m_s)), self.model)
         el = float(g[6])
-        visible = el >= self.min_elevation_rad
+        visible = in_view(el, self.min_elevation_rad)
         if visible:
             los, vrel = g[0:3], g[3:6]
         else:
@@ -224,7 +225,7 @@ class PulsedLimits:
     def scale_m_s2(self, t_s: float, y: np.ndarray) -> float | None:
         """The pulse train's force per unit of its direction at (t_s, y (6,)): ``f_rep Cm
         E_int / A_proj`` (N/m^2), so that ``F / m = scale (G/m) k`` (``PulsedLaser.force_N``;
-        the ``s_j`` of :meth:`Propagator.hold`), by the controller's arithmetic (as
+        the ``s_j`` of :meth:`OrbitStepper.hold`), by the controller's arithmetic (as
         :meth:`margins`); None below epsilon, where the controller does not fire."""
         los = fast.line_of_sight(t_s, y, self.model)[0:3]
         z = float(np.linalg.norm(los))
@@ -375,112 +376,17 @@ class MsisDragModel:
         return np.array([-k * speed * vx, -k * speed * vy, -k * speed * vz])
 
 
-#: The step policies (``integrator.policy``).
-POLICIES = ("events", "fixed")
-
-
 @dataclass
-class StepPolicy:
-    """Step size of the lockstep (``integrator.policy``).
+class OrbitStepper:
+    """The debris orbit, one lockstep step at a time: gravity (+ J2) integrated with the
+    forces held over the step, and what the time master reads of a state.
 
-    ``fixed`` (the thesis's stepping): coarse far from visibility, fine near and inside it. A
-    fine step is taken while the debris approaches a station and could climb to its epsilon
-    within two coarse steps at the largest possible elevation rate, |v_rel| / range + omega_E
-    (the line of sight cannot turn faster than that).
-
-    ``events``: the time master places a step on every event that changes what a node does
-    (``TimeMaster``: epsilon crossings, culminations, a pulsed laser's threshold and thermal
-    limit, policy timers, the perigee target) and
-    otherwise lets the step grow, up to ``max_ns``, as far as the held forces stay accurate
-    (``drag_rtol``) and no station can reach its epsilon (:meth:`reach_ns`).
-
-    Attributes
-    ----------
-    models : list of fast.ForceModel
-        One per station (its site and epsilon), in the network's order.
-    coarse_ns, fine_ns : int, ns
-        ``fixed``: the two steps. ``events``: ``fine_ns`` is the longest step while a pulsed
-        laser fires (its scale is held over the step), ``coarse_ns`` the first step (no rate
-        of the held forces is known yet).
-    policy : {"events", "fixed"}
-    max_ns : int, ns
-        ``events``: the longest step.
-    drag_rtol : float
-        ``events``: the largest relative change of the held non-laser force over one step,
-        from its rate over the last step.
-    min_ns : int, ns
-        ``events``: the shortest step the elevation bound may ask for (the reference mode's
-        1 s: a pass above epsilon for less than that inside one step can be missed).
-    timers : list of (int, int, int)
-        ``events``: per station (max engagement ns, engagement gap ns, engagements per pass).
-    pulsed : list of (PulsedLimits or None)
-        ``events``: per station, a pulsed laser's limits as events (None: intensity model).
-    """
-
-    models: list
-    coarse_ns: int
-    fine_ns: int
-    policy: str = "fixed"
-    max_ns: int = 600 * 1_000_000_000
-    drag_rtol: float = 1.0e-3
-    min_ns: int = 1_000_000_000
-    timers: list = None
-    pulsed: list = None
-    _reach_args: tuple = field(default=None, init=False, repr=False, compare=False)
-
-    def looks(self, t_s: float, y: np.ndarray) -> list[tuple]:
-        """``fast.look`` of every station at (t_s, y): (elevation, range, range rate, |v_rel|)."""
-        return [fast.look(t_s, y, model) for model in self.models]
-
-    def step_ns(self, t_s: float, y: np.ndarray, looks: list | None = None) -> int:
-        """``fixed``: length of the step that starts at ``t_s`` from state ``y`` (6,) (integer
-        ns); ``looks``: :meth:`looks` at that state, if the caller has them already."""
-        if self.fine_ns == self.coarse_ns:
-            return self.coarse_ns
-        for model, look in zip(self.models, looks or self.looks(t_s, y)):
-            el_rad, range_m, rr_m_s, vrel_m_s = look
-            if rr_m_s >= 0.0:
-                continue
-            rate_rad_s = vrel_m_s / range_m + OMEGA_EARTH_GMST_rad_s
-            if model.min_elevation_rad - el_rad <= 2.0 * rate_rad_s * self.coarse_ns * 1e-9:
-                return self.fine_ns
-        return self.coarse_ns
-
-    def reach_ns(self, looks: list, y: np.ndarray) -> int:
-        """``events``: a step (ns) within which no station below its epsilon can reach it.
-
-        Two lower bounds on the time to reach epsilon; the larger holds. (1) The elevation
-        rate is at most |v_rel| / range + omega_E; over a step of dt the range cannot fall
-        below range - |v_rel| dt (nor below the debris' height over the highest ground,
-        |r| - 6400 km), so dt (|v_rel| / (range - |v_rel| dt) + omega_E) = gap bounds the time
-        to climb the gap; its fixed point is approached from below by the odd iterates, and
-        the smallest of three iterates is taken. (2) Above epsilon the range is at most the
-        slant range at epsilon of a debris at its apogee radius seen from 6387 km (the highest
-        station), and the range falls at most at the largest relative speed (the speed at
-        perigee plus the highest station's), so the time to close that distance bounds it
-        too. Times 0.9 for the speed's change, and never less than ``min_ns``.
-        """
-        net, sin_eps = self.reach_args()
-        return fast_stepping.reach_ns(y, np.array(looks, dtype=np.float64), net, sin_eps,
-                                      self.min_ns, self.max_ns)
-
-    def reach_args(self) -> tuple:
-        """The compiled bound's station arguments (``fast.stepping``, shared with the
-        laser-off steps): the stations' packed models and sin(epsilon), made once."""
-        if self._reach_args is None:
-            self._reach_args = (
-                fast.StationNetwork(tuple(self.models)).packed,
-                np.array([math.sin(m.min_elevation_rad) for m in self.models]))
-        return self._reach_args
-
-    def sin_eps(self) -> np.ndarray:
-        """sin(epsilon) of each station, in station order."""
-        return self.reach_args()[1]
-
-
-@dataclass
-class Propagator:
-    """Time master: integrates gravity (+ J2) with the summed force held over each step.
+    Not the propagator node itself: the node (and the in-process engine) runs a
+    ``sim.lockstep.TimeMaster``, which asks this object for a step's length (its
+    :class:`~laser_station.sim.stepping.StepPolicy`), the step (:meth:`step`, or with the
+    ``events`` policy the held forces along the lines of sight, :meth:`hold` and
+    :meth:`step_held`), the stop rule's perigee (:meth:`perigee_altitude_m`) and each
+    station's view (:meth:`visible`).
 
     ``model`` supplies gravity and the Earth (every station's model has the same); the step
     policy holds one model per station for the geometry. With the ``events`` policy the laser
@@ -603,12 +509,13 @@ class Propagator:
         return fast.propagate_held_los(t_s, y, dt_ns * 1e-9, hold, self.hold_network)
 
     def perigee_altitude_m(self, y: np.ndarray) -> float:
-        """Osculating perigee altitude r_p - a_WGS84 (m), the stop criterion."""
-        return fast.perigee_radius_m(y, self.model.mu_m3_s2) - self.model.r_earth_m
+        """Osculating perigee altitude r_p - a_WGS84 (m), the stop rule's
+        (``ledger.perigee_altitude_m``)."""
+        return perigee_altitude_m(y, self.model)
 
     def visible(self, t_s: float, y: np.ndarray, looks: list | None = None) -> list[bool]:
         """Per station: the debris is above its epsilon (the geometry, whatever a tracker says);
         ``looks`` as :meth:`StepPolicy.step_ns`."""
         models = self.step_policy.models
-        return [look[0] >= m.min_elevation_rad
+        return [in_view(look[0], m.min_elevation_rad)
                 for m, look in zip(models, looks or self.step_policy.looks(t_s, y))]

@@ -634,7 +634,7 @@ def thesis_fig_3_4(dr_km, case: ThesisCase | None = None):
     return single, quasi
 
 
-_FLOOR_RADIUS_m = 1000.0e3  # stop the thrust integration well before the 1/r^2 singularity
+FLOOR_RADIUS_m = 1000.0e3  # stop the thrust integration well before the 1/r^2 singularity
 
 
 def thesis_continuous_thrust(case: ThesisCase, t_s) -> ContinuousThrust:
@@ -673,7 +673,7 @@ def thesis_continuous_thrust(case: ThesisCase, t_s) -> ContinuousThrust:
         return np.concatenate([v, -MU * r / rn**3 - accel * v / vn])
 
     def floor(_t, y):
-        return math.hypot(y[0], y[1]) - _FLOOR_RADIUS_m
+        return math.hypot(y[0], y[1]) - FLOOR_RADIUS_m
 
     floor.terminal = True
     n = t.size

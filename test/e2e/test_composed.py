@@ -12,8 +12,7 @@ import numpy as np
 import pytest
 from test_graph import DEFAULT, SHORT, assert_same_figures, same
 
-from laser_station.ros import bag as report
-from laser_station.ros import orchestrator, roles
+from laser_station.ros import bag, orchestrator, roles
 from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 from laser_station.sim import engine
@@ -50,7 +49,7 @@ def test_composed_bag_holds_every_step_of_every_topic_once(composed_run):
     """As test_graph's bag test: each lockstep topic once per step, published on DDS too (the
     recorder gets the bytes that were published)."""
     _, res = composed_run
-    data = report.read_bag(res.bag_path)
+    data = bag.read_bag(res.bag_path)
     steps = res.result.sim_steps + 1
     counts = data["counts"]
     for topic in ("/clock", "debris/state", "tracker/track", "laser/force", "drag/force"):
@@ -75,7 +74,7 @@ def test_node_failing_in_the_composed_process_is_named_and_the_run_fails(tmp_pat
     assert res.exit_codes["tracker"] != 0
     assert all(res.exit_codes[r] == 0 for r in ("propagator", "laser", "drag", "recorder"))
     # The others stopped cleanly: the bag closed and reads back, cut short at step 19.
-    partial = report.result_from_bag(res.bag_path)
+    partial = bag.result_from_bag(res.bag_path)
     assert partial.interrupted and partial.sim_steps == 18, partial.sim_steps
     assert not res.result.interrupted and res.result.error == res.error  # failed, not stopped
 
@@ -89,7 +88,7 @@ def test_replaced_node_runs_as_its_own_process_beside_the_composed_one(tmp_path)
                                    replace={"srp": node}, extra_force_topics=["srp/force"]))
     assert res.exit_code == 0, res.error
     assert (res.out_dir / "logs" / "srp.log").is_file()
-    data = report.read_bag(res.bag_path)
+    data = bag.read_bag(res.bag_path)
     assert data["counts"]["srp/force"] == res.result.sim_steps + 1
     assert_same_figures(res.result, engine.simulate(s, record=False))
 
@@ -103,7 +102,7 @@ def test_composed_pulsed_laser_records_its_beam_and_equals_simulate(tmp_path):
     sim = engine.simulate(s)
     assert_same_figures(res.result, sim)
     assert sim.engagements >= 1 and same(res.result.peak_temperature_K, sim.peak_temperature_K)
-    assert report.read_bag(res.bag_path)["counts"]["laser/beam"] == sim.sim_steps + 1
+    assert bag.read_bag(res.bag_path)["counts"]["laser/beam"] == sim.sim_steps + 1
     for col in BEAM_COLUMNS:
         np.testing.assert_allclose(res.result.timeseries[col], sim.timeseries[col], rtol=1e-9,
                                    atol=0.0, equal_nan=True, err_msg=col)
@@ -117,7 +116,7 @@ def test_composed_network_keeps_the_station_namespaces(tmp_path):
     assert res.result.stations == sim.stations
     assert res.result.sim_steps == sim.sim_steps
     assert same(res.result.final_perigee_altitude_km, sim.final_perigee_altitude_km)
-    data = report.read_bag(res.bag_path)
+    data = bag.read_bag(res.bag_path)
     for name in ("metsahovi", "potsdam", "mendeleevo"):
         assert data["counts"][f"{name}/tracker/track"] == sim.sim_steps + 1, name
         assert f"{name}/laser" in data["diagnostics"], name

@@ -17,8 +17,7 @@ import time
 import procs  # test/procs.py
 import pytest
 
-from laser_station.ros import bag as report
-from laser_station.ros import domain_lock, orchestrator, processes
+from laser_station.ros import bag, domain_lock, orchestrator, processes
 from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 
@@ -51,21 +50,21 @@ def whole(tmp_path_factory):
 
 
 def _damaged(whole, tmp_path, keep_fraction=None, cut_bytes=None, drop_metadata=False):
-    bag = tmp_path / "bag"
-    shutil.copytree(whole.bag_path, bag)
-    mcap = next(bag.glob("*.mcap"))
+    bag_dir = tmp_path / "bag"
+    shutil.copytree(whole.bag_path, bag_dir)
+    mcap = next(bag_dir.glob("*.mcap"))
     size = mcap.stat().st_size
     new = size - cut_bytes if cut_bytes else int(size * keep_fraction)
     with mcap.open("r+b") as fh:
         fh.truncate(new)
     if drop_metadata:
-        (bag / "metadata.yaml").unlink()
-    return bag
+        (bag_dir / "metadata.yaml").unlink()
+    return bag_dir
 
 
 def test_a_bag_missing_its_footer_reads_whole_and_says_so(whole, tmp_path):
-    bag = _damaged(whole, tmp_path, cut_bytes=100)
-    res = report_cli(bag, tmp_path / "rep")
+    bag_dir = _damaged(whole, tmp_path, cut_bytes=100)
+    res = report_cli(bag_dir, tmp_path / "rep")
     assert res.returncode == 0, res.stderr
     assert "warning: the bag was not closed" in res.stderr
     got = json.loads((tmp_path / "rep" / "summary.json").read_text())
@@ -79,9 +78,9 @@ def test_a_cut_bag_reads_with_the_runtime_requirements_alone(whole, tmp_path):
     """`report` of a bag cut short, in a Python that imports only what requirements.txt
     installs (test/runtime_only.py; the venv also has the test tools): the recovery read is
     the documented result and its one warning line, not ``No module named 'mcap'``."""
-    bag = _damaged(whole, tmp_path, cut_bytes=100)
+    bag_dir = _damaged(whole, tmp_path, cut_bytes=100)
     res = subprocess.run([sys.executable, str(ROOT / "test" / "runtime_only.py"), "report",
-                          str(bag), "--out", str(tmp_path / "rep")], capture_output=True,
+                          str(bag_dir), "--out", str(tmp_path / "rep")], capture_output=True,
                          text=True, cwd=ROOT, timeout=120)
     assert res.returncode == 0 and "Traceback" not in res.stderr, res.stderr
     lines = res.stderr.strip().splitlines()
@@ -95,8 +94,8 @@ def test_a_cut_bag_reads_with_the_runtime_requirements_alone(whole, tmp_path):
 
 @pytest.mark.parametrize("fraction", [0.5, 0.05, 0.0])
 def test_a_bag_cut_anywhere_is_a_result_or_one_line(whole, tmp_path, fraction):
-    bag = _damaged(whole, tmp_path, keep_fraction=fraction, drop_metadata=True)
-    res = report_cli(bag, tmp_path / "rep")
+    bag_dir = _damaged(whole, tmp_path, keep_fraction=fraction, drop_metadata=True)
+    res = report_cli(bag_dir, tmp_path / "rep")
     lines = res.stderr.strip().splitlines()
     assert "Traceback" not in res.stderr
     if res.returncode == 0:
@@ -110,13 +109,13 @@ def test_a_closed_bag_with_a_hole_says_so_or_is_one_line(whole, tmp_path):
     """64 KiB zeroed a third of the way into a closed bag (issue 19: 27 of 63 steps read,
     "not de-orbited", exit 0, no warning, the run having de-orbited): a warning naming the
     hole with the run's own figures, or one line and exit 1; never a shorter campaign."""
-    bag = tmp_path / "bag"
-    shutil.copytree(whole.bag_path, bag)
-    mcap = next(bag.glob("*.mcap"))
+    bag_dir = tmp_path / "bag"
+    shutil.copytree(whole.bag_path, bag_dir)
+    mcap = next(bag_dir.glob("*.mcap"))
     with mcap.open("r+b") as fh:
         fh.seek(mcap.stat().st_size // 3)
         fh.write(bytes(65536))
-    res = report_cli(bag, tmp_path / "rep")
+    res = report_cli(bag_dir, tmp_path / "rep")
     lines = res.stderr.strip().splitlines()
     assert "Traceback" not in res.stderr
     want = json.loads((whole.out_dir / "summary.json").read_text())
@@ -160,7 +159,7 @@ def test_killed_recorder_leaves_a_readable_bag_and_a_summary(tmp_path, cli, stor
     assert summary["interrupted"] is False and "recorder" in summary["error"], summary
     assert summary["sim_steps"] > 10
     assert "not closed" in summary["figures_note"]
-    again = report.result_from_bag(out / "bag")
+    again = bag.result_from_bag(out / "bag")
     assert again.sim_steps == summary["sim_steps"]
     res = report_cli(out / "bag", tmp_path / "rep")
     assert res.returncode == 0 and "not closed" in res.stderr, res.stderr
@@ -194,7 +193,7 @@ def test_a_stopped_or_killed_launcher_ends_the_run_with_a_summary_of_the_bag(tmp
         _, err = proc.communicate(timeout=120)
         assert "Traceback" not in err, err
         summary = json.loads((out / "summary.json").read_text())
-        assert summary["sim_steps"] == report.result_from_bag(out / "bag").sim_steps, how
+        assert summary["sim_steps"] == bag.result_from_bag(out / "bag").sim_steps, how
         end = time.monotonic() + 10.0
         while any(procs.running(p) for p in [launcher, *nodes]) and time.monotonic() < end:
             time.sleep(0.1)
@@ -227,7 +226,7 @@ def test_nodes_end_with_a_sigkilled_orchestrator_and_the_bag_reads(tmp_path, cli
     while any(_alive(p) for p in pids) and time.monotonic() < end:
         time.sleep(0.2)
     assert not [p for p in pids if _alive(p)], "nodes outlived their orchestrator"
-    partial = report.result_from_bag(out / "bag")
+    partial = bag.result_from_bag(out / "bag")
     assert partial.sim_steps > 10
 
 

@@ -15,8 +15,7 @@ import time
 import numpy as np
 import pytest
 
-from laser_station.ros import bag as report
-from laser_station.ros import orchestrator, processes, roles, transport
+from laser_station.ros import bag, orchestrator, processes, roles, transport
 from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 from laser_station.sim import engine
@@ -65,7 +64,7 @@ def test_short_run_equals_simulate(short_run):
 
 def test_bag_holds_every_step_of_every_topic(short_run):
     _, res = short_run
-    data = report.read_bag(res.bag_path)
+    data = bag.read_bag(res.bag_path)
     steps = res.result.sim_steps + 1
     counts = data["counts"]
     for topic in ("/clock", "debris/state", "tracker/track", "laser/force", "drag/force"):
@@ -100,7 +99,7 @@ def test_sqlite3_storage(tmp_path):
     res = orchestrator.run(RunPlan(s, tmp_path / "sq", storage="sqlite3"))
     assert res.exit_code == 0, res.error
     assert list(res.bag_path.glob("*.db3"))
-    assert report.result_from_bag(res.bag_path).sim_steps == res.result.sim_steps
+    assert bag.result_from_bag(res.bag_path).sim_steps == res.result.sim_steps
 
 
 @pytest.mark.slow
@@ -134,7 +133,7 @@ def test_killed_node_is_named_and_the_partial_bag_reads(tmp_path, cli):
     assert time.monotonic() - t0 < 15.0
     assert proc.returncode != 0
     assert "tracker" in err, err
-    partial = report.result_from_bag(out / "bag")
+    partial = bag.result_from_bag(out / "bag")
     assert partial.interrupted and partial.sim_steps > 10  # the bag alone: cut short
     summary = json.loads((out / "summary.json").read_text())
     # The run knows more: it failed (its error line), it was not interrupted by a signal.
@@ -152,7 +151,7 @@ def test_sigint_gives_interrupted_summary_and_readable_bag(tmp_path, cli):
     assert proc.returncode == orchestrator.EXIT_INTERRUPTED, err
     summary = json.loads((out / "summary.json").read_text())
     assert summary["interrupted"] is True and summary["sim_steps"] > 10
-    data = report.read_bag(out / "bag")
+    data = bag.read_bag(out / "bag")
     assert len(data["states"]) >= summary["sim_steps"]
 
 
@@ -199,7 +198,7 @@ def test_silent_node_is_named_within_seconds(tmp_path, cli, silence):
     assert ended_s < 20.0
     assert proc.returncode != 0
     assert "drag/force" in err and "/drag" in err, err
-    assert report.result_from_bag(out / "bag").interrupted
+    assert bag.result_from_bag(out / "bag").interrupted
 
 
 def test_external_role_started_by_hand(tmp_path, free_domain_id):
@@ -240,7 +239,7 @@ def test_extra_force_node_through_replace(tmp_path):
     assert res.exit_code == 0, res.error
     params = (res.out_dir / "params.yaml").read_text()
     assert "srp/force" in params
-    data = report.read_bag(res.bag_path)
+    data = bag.read_bag(res.bag_path)
     assert data["counts"]["srp/force"] == res.result.sim_steps + 1
     assert_same_figures(res.result, engine.simulate(s, record=False))  # a zero force
 
@@ -248,11 +247,11 @@ def test_extra_force_node_through_replace(tmp_path):
 def test_figures_replayed_from_the_steps_equal_the_propagators(short_run):
     """Without the summary, the bag's steps through the same Ledger give the same figures."""
     s, res = short_run
-    data = report.read_bag(res.bag_path)
+    data = bag.read_bag(res.bag_path)
     assert data["summary"] is not None  # the recorded summary is what res.result came from
     laser_f = data["forces"]["laser/force"]
     stamps = sorted(t for t in data["states"] if t in laser_f)
-    fig = report.replay_figures(s, stamps, data["states"], [laser_f])
+    fig = bag.replay_figures(s, stamps, data["states"], [laser_f])
     r = res.result
     assert fig.sim_steps == r.sim_steps and fig.deorbited == r.deorbited
     assert (fig.engagements, fig.passes) == (r.engagements, r.passes)

@@ -6,8 +6,7 @@ import sys
 import numpy as np
 import pytest
 
-from laser_station.ros import bag as report
-from laser_station.ros import orchestrator, roles
+from laser_station.ros import bag, orchestrator, roles
 from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import ScenarioError, load_scenario
 from laser_station.sim import engine
@@ -55,7 +54,7 @@ def test_network_run_equals_simulate_per_station(network_run):
 
 def test_network_bag_holds_every_station_topic_every_step(network_run):
     s, res = network_run
-    data = report.read_bag(res.bag_path)
+    data = bag.read_bag(res.bag_path)
     n = res.result.sim_steps + 1
     for name in ("metsahovi", "potsdam", "mendeleevo"):
         assert data["counts"][f"{name}/tracker/track"] == n, name

@@ -9,8 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from laser_station.ros import bag as report
-from laser_station.ros import orchestrator
+from laser_station.ros import bag, orchestrator
 from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 from laser_station.sim import assembly, engine
@@ -118,7 +117,7 @@ def test_srp_node_is_summed_through_force_topics(tmp_path):
                                    replace={"srp": example("srp_force")},
                                    extra_force_topics=["srp/force"], record_mode="all"))
     assert res.exit_code == 0, res.error
-    data = report.read_bag(res.bag_path)
+    data = bag.read_bag(res.bag_path)
     assert data["counts"]["srp/force"] == res.result.sim_steps + 1
     forces = data["forces"]["srp/force"]
     assert sorted(forces) == sorted(data["states"])

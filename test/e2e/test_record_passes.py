@@ -14,8 +14,7 @@ import time
 import numpy as np
 import pytest
 
-from laser_station.ros import bag as report
-from laser_station.ros import orchestrator
+from laser_station.ros import bag, orchestrator
 from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 from laser_station.sim import engine
@@ -45,10 +44,10 @@ def test_passes_bag_holds_the_series_steps_and_reads_to_simulates_series(passes_
     sim = engine.simulate(s)
     run = res.result
     assert run.sim_steps == sim.sim_steps and run.engagements == sim.engagements == 1
-    data = report.read_bag(res.bag_path)
+    data = bag.read_bag(res.bag_path)
     rows = len(sim.timeseries["t_s"])
-    assert data["custom"][report.RECORD_KEY] == "passes"
-    assert int(data["custom"][report.STEPS_KEY]) == sim.sim_steps + 1  # every step acked
+    assert data["custom"][bag.RECORD_KEY] == "passes"
+    assert int(data["custom"][bag.STEPS_KEY]) == sim.sim_steps + 1  # every step acked
     assert 20 < rows < sim.sim_steps / 2
     for topic in ("/clock", "debris/state", "tracker/track", "laser/force", "drag/force"):
         assert data["counts"][topic] == rows, topic
@@ -87,8 +86,8 @@ def test_interrupted_passes_run_reads_back_and_says_what_is_approximate(tmp_path
     assert summary["interrupted"] is True and summary["record"] == "passes"
     assert summary["approximate_figures"] == ["peak_temperature_K"]
     assert "cut short" in summary["figures_note"]
-    data = report.read_bag(out / "bag")
+    data = bag.read_bag(out / "bag")
     assert data["summary"] is None
     # The step count is the recorder's (every step acknowledged), not the steps kept.
-    assert summary["sim_steps"] == int(data["custom"][report.STEPS_KEY]) - 1 > 100
+    assert summary["sim_steps"] == int(data["custom"][bag.STEPS_KEY]) - 1 > 100
     assert summary["series"]["rows"] == len(data["states"]) < summary["sim_steps"] / 5

@@ -11,12 +11,11 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import NavSatFix
 from visualization_msgs.msg import Marker, MarkerArray
 
-from laser_station.ros import bag as report
-from laser_station.ros import contract, orchestrator
+from laser_station.app.scene import Scene
+from laser_station.ros import bag, contract, orchestrator
 from laser_station.ros.cdr import force_from_cdr, stamp_ns_from_cdr, state_from_cdr
 from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
-from laser_station.sim.scene import Scene
 
 pytestmark = pytest.mark.e2e
 
@@ -96,7 +95,7 @@ def test_map_point_is_the_states_geodetic_position(runs):
 
 def test_report_reads_the_bag_and_no_viz_leaves_the_topics_out(runs):
     _, on, off = runs
-    a, b = report.result_from_bag(on.bag_path), report.result_from_bag(off.bag_path)
+    a, b = bag.result_from_bag(on.bag_path), bag.result_from_bag(off.bag_path)
     assert a.sim_steps == b.sim_steps == on.result.sim_steps
     assert a.deorbit_time_s == b.deorbit_time_s
     topics_off = read(off.bag_path)

@@ -12,8 +12,7 @@ import time
 
 import pytest
 
-from laser_station.ros import bag as report
-from laser_station.ros import orchestrator
+from laser_station.ros import bag, orchestrator
 from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 
@@ -66,7 +65,7 @@ def test_warm_runs_equal_graphs_started_for_them(tmp_path, cold):
         assert outcome(rr) == cold[i]
         assert rr.domain_id == domain
         # Each run's bag reads back on its own, with the run's steps only.
-        assert report.result_from_bag(rr.bag_path).sim_steps == rr.result.sim_steps
+        assert bag.result_from_bag(rr.bag_path).sim_steps == rr.result.sim_steps
     assert all(pids(rr) == pids(runs[0]) for rr in runs)
     # The processes are gone with the graph.
     time.sleep(0.5)

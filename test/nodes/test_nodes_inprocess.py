@@ -224,7 +224,7 @@ def test_propagator_node_steps_like_the_time_master_and_publishes_the_summary(ro
     s = load_scenario(None, ["stop.max_duration_s=30"])
     node, laser, drag, states, summary = _propagator(
         ros, **{"stop.max_duration_s": 30.0})
-    tm = TimeMaster(assembly.make_propagator(s), assembly.initial_state(s), 30 * NS_PER_S,
+    tm = TimeMaster(assembly.make_orbit_stepper(s), assembly.initial_state(s), 30 * NS_PER_S,
                     s.station_names())
     f_drag = np.array([1e-6, -2e-6, 3e-7])
     for _ in range(3):
@@ -312,9 +312,9 @@ def test_propagator_node_refuses_a_bad_force(ros, bad, cause):
 
 def test_propagator_node_blames_itself_for_a_failed_integration(ros, monkeypatch):
     node, laser, drag, states, _ = _propagator(ros)  # built (and warmed up) unpatched
-    from laser_station.sim.roles import Propagator
-    monkeypatch.setattr(Propagator, "step", lambda self, y, dt, f: np.full(6, np.nan))
-    monkeypatch.setattr(Propagator, "step_held", lambda self, t, y, dt, h: np.full(6, np.nan))
+    from laser_station.sim.roles import OrbitStepper
+    monkeypatch.setattr(OrbitStepper, "step", lambda self, y, dt, f: np.full(6, np.nan))
+    monkeypatch.setattr(OrbitStepper, "step_held", lambda self, t, y, dt, h: np.full(6, np.nan))
     from laser_station.physics.fast import stepping  # the laser-off steps' own integration
     real = stepping.end_of_coast
     monkeypatch.setattr(stepping, "end_of_coast",

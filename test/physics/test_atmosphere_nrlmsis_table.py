@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from laser_station.app.passes import predict
 from laser_station.physics import fast
 from laser_station.physics.atmosphere import (
     NRLMSIS_TABLE_ALTITUDE_m,
@@ -31,7 +32,6 @@ from laser_station.physics.constants import MU_EARTH_m3_s2
 from laser_station.physics.frames import julian_date_from_iso
 from laser_station.scenario import load_scenario, with_overrides
 from laser_station.sim import assembly, engine
-from laser_station.sim.passes import predict
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT = ROOT / "config" / "default.yaml"

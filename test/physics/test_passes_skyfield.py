@@ -8,7 +8,7 @@ Three public element sets, each over the three stations of ``config/examples/net
 - DELTA 1 DEB (06251, perigee 377 km) and 28057 (sun-synchronous, 820 km), epoch 2006-06-25/26,
   from the SGP4 verification set (``test/reference/sgp4_ver_subset.tle``, provenance there).
 
-Ours: :func:`laser_station.sim.passes.predict` (the CLI's code) on a scenario with the TLE.
+Ours: :func:`laser_station.app.passes.predict` (the CLI's code) on a scenario with the TLE.
 Theirs: ``EarthSatellite.find_events`` of skyfield 1.55, ``load.timescale(builtin=True)`` (its
 bundled IERS tables; nothing is downloaded).
 
@@ -47,9 +47,9 @@ import pytest
 from skyfield.api import EarthSatellite, load, wgs84
 import yaml
 
+from laser_station.app import passes
 from laser_station.physics.constants import OMEGA_EARTH_GMST_rad_s, R_EARTH_WGS84_m
 from laser_station.scenario import load_scenario
-from laser_station.sim import passes
 
 ROOT = Path(__file__).resolve().parents[2]
 REF = ROOT / "test" / "reference"

@@ -48,7 +48,7 @@ def test_the_laser_hold_follows_the_line_of_sight_as_the_reference_does():
     """One held step with a laser scale Cm I equals the reference integrator firing (no drag)."""
     s = load_scenario(DEFAULT)
     m = assembly.force_model(s)
-    prop = assembly.make_propagator(s)
+    prop = assembly.make_orbit_stepper(s)
     y0 = assembly.initial_state(s)
     no_drag = fast.ForceModel(**{**{f: getattr(m, f) for f in m.__dataclass_fields__
                                     if m.__dataclass_fields__[f].init}, "ballistic_m2_kg": 0.0})

@@ -8,9 +8,9 @@ import sys
 
 import pytest
 
+from laser_station.app import budget
 from laser_station.physics import ablation, beam
 from laser_station.scenario import load_scenario
-from laser_station.sim import budget
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT = ROOT / "config" / "default.yaml"

@@ -8,8 +8,8 @@ import sys
 
 import pytest
 
+from laser_station.app.output import TIMESERIES_COLUMNS
 from laser_station.ros import domain_lock
-from laser_station.sim.output import TIMESERIES_COLUMNS
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT = ROOT / "config" / "default.yaml"

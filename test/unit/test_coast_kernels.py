@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from laser_station.scenario import load_scenario
-from laser_station.sim import engine, lockstep
+from laser_station.sim import engine, stepping
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT = ROOT / "config" / "default.yaml"
@@ -36,7 +36,7 @@ CASES = {
 
 
 def _run(path, sets, compiled, monkeypatch):
-    monkeypatch.setattr(lockstep, "COMPILED_COAST", compiled)
+    monkeypatch.setattr(stepping, "COMPILED_COAST", compiled)
     return engine.simulate(load_scenario(path, sets), record=True)
 
 

@@ -9,8 +9,8 @@ so that ``load_scenario(None)`` (an installed wheel without config/) is the base
 
 from pathlib import Path
 
+from laser_station.app import passes
 from laser_station.scenario import load_scenario
-from laser_station.sim import passes
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT = ROOT / "config" / "default.yaml"

@@ -1,4 +1,4 @@
-"""The ground-track map and the per-station chart of every run (``sim/output.py``).
+"""The ground-track map and the per-station chart of every run (``app/output.py``).
 
 A short run of ``config/examples/network.yaml`` (its first 20 minutes: a Potsdam and a Metsahovi
 engagement). The map's geometry is checked against the run's own elevations: a step seen above
@@ -12,10 +12,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from laser_station.app import output
 from laser_station.physics import passes as pass_physics
 from laser_station.physics.frames import EarthRotation, Site
 from laser_station.scenario import load_scenario
-from laser_station.sim import engine, output
+from laser_station.sim import engine
 
 ROOT = Path(__file__).resolve().parents[2]
 

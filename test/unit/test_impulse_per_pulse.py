@@ -17,9 +17,10 @@ import sys
 import numpy as np
 import pytest
 
+from laser_station.app import budget
 from laser_station.physics import fast
 from laser_station.scenario import ScenarioError, load_scenario
-from laser_station.sim import assembly, budget, engine
+from laser_station.sim import assembly, engine
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT = ROOT / "config" / "default.yaml"

@@ -21,9 +21,9 @@ import pytest
 from same_numbers import ACROSS_CPUS_REL, read_md_row, walk  # test/unit/same_numbers.py
 import yaml
 
+from laser_station.app import budget
 from laser_station.physics import beam
 from laser_station.scenario import load_scenario
-from laser_station.sim import budget
 
 ROOT = Path(__file__).resolve().parents[2]
 LITERATURE = ROOT / "config" / "literature"

@@ -9,14 +9,10 @@ from laser_station import cli
 from laser_station.physics.constants import NS_PER_S
 from laser_station.scenario import load_scenario
 from laser_station.sim import assembly, engine
-from laser_station.sim.lockstep import (
-    Ledger,
-    StampPairing,
-    StepBarrier,
-    StepError,
-    TimeMaster,
-    crossing_time_s,
-)
+from laser_station.sim.barrier import StepBarrier
+from laser_station.sim.ledger import Ledger, crossing_time_s
+from laser_station.sim.lockstep import StepError, TimeMaster
+from laser_station.sim.pairing import StampPairing
 from laser_station.sim.result import Figures, SimResult
 from laser_station.sim.roles import DragModel
 
@@ -214,7 +210,7 @@ def test_engine_counts_equal_the_laser_policy_on_the_default_scenario():
     s = load_scenario(None, ["laser.max_engagements_per_pass=3", "laser.engagement_gap_s=5",
                              "laser.min_elevation_deg=10", "laser.coupling_N_per_W=2e-6"])
     roles = assembly.build_roles(s)
-    tm = TimeMaster(roles.propagator, assembly.initial_state(s),
+    tm = TimeMaster(roles.orbit_stepper, assembly.initial_state(s),
                     round(s.stop.max_duration_s * NS_PER_S))
     while not tm.final and tm.t_s < 20000.0:
         y = tm.y
@@ -227,8 +223,8 @@ def test_engine_counts_equal_the_laser_policy_on_the_default_scenario():
     assert fig.passes == roles.laser.policy.passes
 
 
-class _NanPropagator:
-    """A propagator role whose integrator fails (as fast.propagate_held does: NaN)."""
+class _NanStepper:
+    """An orbit stepper whose integrator fails (as fast.propagate_held does: NaN)."""
 
     def __init__(self, real):
         self.real = real
@@ -249,16 +245,16 @@ class _NanPropagator:
 def test_time_master_refuses_a_non_finite_force_and_a_failed_integration(compiled,
                                                                          monkeypatch):
     from laser_station.physics.fast import stepping
-    from laser_station.sim import lockstep
-    monkeypatch.setattr(lockstep, "COMPILED_COAST", compiled)
+    from laser_station.sim import stepping as sim_stepping
+    monkeypatch.setattr(sim_stepping, "COMPILED_COAST", compiled)
     s = load_scenario(None)
-    prop = assembly.make_propagator(s)
-    tm = TimeMaster(prop, assembly.initial_state(s), 10**12)
+    orbit = assembly.make_orbit_stepper(s)
+    tm = TimeMaster(orbit, assembly.initial_state(s), 10**12)
     with pytest.raises(StepError, match=r"t = 0\.000 s failed: the drag force is not finite") \
             as err:
         tm.advance({"laser": np.zeros(3), "drag": np.array([0.0, np.inf, 0.0])}, ["laser"])
     assert err.value.culprit == "drag" and tm.t_ns == 0 and tm.steps == 0
-    bad = TimeMaster(_NanPropagator(prop), assembly.initial_state(s), 10**12)
+    bad = TimeMaster(_NanStepper(orbit), assembly.initial_state(s), 10**12)
     # The compiled steps integrate in the kernel: it fails the way the integrator does.
     real = stepping.end_of_coast
     monkeypatch.setattr(stepping, "end_of_coast",

@@ -101,7 +101,7 @@ def test_the_held_force_bound_is_far_from_operating_forces():
 
     def spy(self, forces_N, total, dt_ns):
         import numpy as np
-        worst.append(float(np.linalg.norm(total)) / self.propagator.mass_kg * dt_ns * 1e-9
+        worst.append(float(np.linalg.norm(total)) / self.stepper.mass_kg * dt_ns * 1e-9
                      / float(np.linalg.norm(self.y[3:])))
         check(self, forces_N, total, dt_ns)
 

@@ -1,4 +1,4 @@
-"""Writing a run's files (``sim.output``): the time series' text, and plots drawn by a forked
+"""Writing a run's files (``app.output``): the time series' text, and plots drawn by a forked
 worker that are the same files, byte for byte, as those drawn in one process."""
 
 import csv
@@ -7,8 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from laser_station.app import output
 from laser_station.scenario import load_scenario
-from laser_station.sim import engine, output
+from laser_station.sim import engine
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT = ROOT / "config" / "default.yaml"

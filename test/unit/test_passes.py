@@ -14,12 +14,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from laser_station.app import passes
 from laser_station.cli import main
 from laser_station.physics import fast
 from laser_station.physics import passes as pass_physics
 from laser_station.physics.frames import EarthRotation, Site
 from laser_station.scenario import load_scenario
-from laser_station.sim import assembly, passes
+from laser_station.sim import assembly
 
 ROOT = Path(__file__).resolve().parents[2]
 NETWORK = ROOT / "config" / "examples" / "network.yaml"

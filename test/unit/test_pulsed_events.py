@@ -155,7 +155,7 @@ def test_the_held_scale_follows_its_rate():
     acceleration. The rate moves the target by about 2 mm here (rate (G/m) dt^3 / 6); the two
     integrations agree to 1e-6 m (the held kernel's atol and scipy's at rtol 1e-12)."""
     s = load_scenario(DEFAULT, ISSUE_19)
-    prop = assembly.make_propagator(s)
+    prop = assembly.make_orbit_stepper(s)
     model = assembly.force_model(s)
     t0_s, dt_s, s0, rate = 483.2, 0.5, 20.0, 2.0
     y0 = _state_at(s, 0.0, assembly.initial_state(s), t0_s)

@@ -197,7 +197,7 @@ def test_a_normal_written_as_yaml_1_1_strings_is_read_as_numbers():
 def test_the_network_bound_is_the_kernels():
     from laser_station.physics.fast import model
     from laser_station.scenario import MAX_STATIONS
-    assert MAX_STATIONS == model._MAX_STATIONS
+    assert MAX_STATIONS == model.MAX_STATIONS
     many = [{"name": f"s{k}", "latitude_deg": 0.0, "longitude_deg": float(k)} for k in range(63)]
     assert len(load_scenario({"stations": many}).station_names()) == 63
 

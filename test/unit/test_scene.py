@@ -1,4 +1,4 @@
-"""The viewer's scene (``sim.scene``): the cone is the visibility cone, the map point the
+"""The viewer's scene (``app.scene``): the cone is the visibility cone, the map point the
 geodetic sub-satellite point of ``physics.passes``, and the stations turn with the Earth."""
 
 import math
@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from laser_station.app.scene import CONE_LINES, Scene
 from laser_station.physics import passes
 from laser_station.scenario import load_scenario
 from laser_station.sim.assembly import initial_state
-from laser_station.sim.scene import CONE_LINES, Scene
 
 ROOT = Path(__file__).resolve().parents[2]
 

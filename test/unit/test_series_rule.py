@@ -13,9 +13,10 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
+from laser_station.app import output
 from laser_station.physics.constants import NS_PER_S
 from laser_station.scenario import load_scenario
-from laser_station.sim import engine, output
+from laser_station.sim import engine
 from laser_station.sim.result import SeriesRule, keep_mask
 
 ROOT = Path(__file__).resolve().parents[2]

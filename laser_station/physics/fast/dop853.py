@@ -5,14 +5,14 @@ Ordinary Differential Equations I*, Sec. II.5 and II.10; the coefficient values 
 Hairer's ``dop853.f`` as transcribed in SciPy's ``dop853_coefficients.py``), with its 7th-order
 dense output for event location. The starting step is Hairer's heuristic (Sec. II.4).
 
-The step takes the right-hand side mode of ``forces._rhs``, the number of state components
+The step takes the right-hand side mode of ``forces.rhs``, the number of state components
 ``n`` and the number ``n_err`` of them that enter the error norm as arguments, so that the
 per-step propagator (``held.py``, 6 components) and the reference integrator (``events.py``, 7
 with the laser delta-v, plus one per station of a network) share it. A network's per-station
 delta-v integrals are stepped but left out of the norm (and of the starting step): they are
 diagnostics and must not steer the step, so a network whose stations' forces add up to one
 station's force takes that station's steps. The dense output is only used by the reference
-integrator, for event location, and is built for its first ``_NY`` components.
+integrator, for event location, and is built for its first ``NY`` components.
 """
 
 from __future__ import annotations
@@ -22,13 +22,13 @@ import math
 from numba import njit
 import numpy as np
 
-from laser_station.physics.fast.forces import _MODE_FULL, _rhs
-from laser_station.physics.fast.model import _NY
+from laser_station.physics.fast.forces import MODE_FULL, rhs
+from laser_station.physics.fast.model import NY
 
 # Position tolerance atol_m applies to x, y, z; velocity (and the laser delta-v integral) get
-# atol_m / _ATOL_TIME_s. 1000 s (about one canonical time unit, 849 s) makes a velocity error
+# atol_m / ATOL_TIME_s. 1000 s (about one canonical time unit, 849 s) makes a velocity error
 # at the tolerance displace the debris by about atol_m over a sixth of an orbit.
-_ATOL_TIME_s = 1000.0
+ATOL_TIME_s = 1000.0
 
 # Step-size control (Hairer's dop853.f defaults: safe = 0.9, fac1 = 0.333, fac2 = 6, beta = 0).
 _SAFE = 0.9
@@ -211,7 +211,7 @@ _D[3, 15] = -0.14972683625798562581422125276e+3
 # --- The step, its size control, the starting step, the dense output ----------------------------
 
 @njit(cache=True)
-def _dop853_step(mode, t, y, h, P, fire, a_held, n, n_err, K, y_new, ytmp, rtol, atol_r, atol_v):
+def dop853_step(mode, t, y, h, P, fire, a_held, n, n_err, K, y_new, ytmp, rtol, atol_r, atol_v):
     """One DOP853 step from (t, y) with K[0] = f(t, y); returns the error norm of the first
     ``n_err`` components."""
     for s in range(1, 12):
@@ -220,7 +220,7 @@ def _dop853_step(mode, t, y, h, P, fire, a_held, n, n_err, K, y_new, ytmp, rtol,
             for j in range(s):
                 acc += _A[s, j] * K[j, i]
             ytmp[i] = y[i] + h * acc
-        _rhs(mode, t + _C[s] * h, ytmp, P, fire, a_held, K[s])
+        rhs(mode, t + _C[s] * h, ytmp, P, fire, a_held, K[s])
     e5 = 0.0
     e3 = 0.0
     for i in range(n):
@@ -244,7 +244,7 @@ def _dop853_step(mode, t, y, h, P, fire, a_held, n, n_err, K, y_new, ytmp, rtol,
 
 
 @njit(cache=True)
-def _step_factor(err, rejected):
+def step_factor(err, rejected):
     """h_new / h from the error norm (Hairer's dop853.f controller with beta = 0)."""
     if err == 0.0:
         return _FAC_MAX
@@ -256,7 +256,7 @@ def _step_factor(err, rejected):
 
 
 @njit(cache=True)
-def _initial_step(mode, t, y, f0, P, fire, a_held, n, rtol, atol_r, atol_v, ytmp, ftmp):
+def initial_step(mode, t, y, f0, P, fire, a_held, n, rtol, atol_r, atol_v, ytmp, ftmp):
     """Starting step (Hairer et al. 1993, Sec. II.4; SciPy ``select_initial_step``) from the
     first ``n`` components (ftmp holds the whole state's derivative)."""
     d0 = 0.0
@@ -270,7 +270,7 @@ def _initial_step(mode, t, y, f0, P, fire, a_held, n, rtol, atol_r, atol_v, ytmp
     h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
     for i in range(n):
         ytmp[i] = y[i] + h0 * f0[i]
-    _rhs(mode, t + h0, ytmp, P, fire, a_held, ftmp)
+    rhs(mode, t + h0, ytmp, P, fire, a_held, ftmp)
     d2 = 0.0
     for i in range(n):
         sc = (atol_r if i < 3 else atol_v) + rtol * abs(y[i])
@@ -289,17 +289,17 @@ def _dense_stages(t, y, f_new, h, P, fire, K, ytmp):
     a_held = np.zeros(3)
     K[12, :] = f_new
     for s in range(13, 16):
-        for i in range(_NY):
+        for i in range(NY):
             acc = 0.0
             for j in range(s):
                 acc += _A[s, j] * K[j, i]
             ytmp[i] = y[i] + h * acc
-        _rhs(_MODE_FULL, t + _C[s] * h, ytmp, P, fire, a_held, K[s])
+        rhs(MODE_FULL, t + _C[s] * h, ytmp, P, fire, a_held, K[s])
 
 
 @njit(cache=True)
 def _build_dense(y_old, y_new, h, K, F):
-    for i in range(_NY):
+    for i in range(NY):
         dy = y_new[i] - y_old[i]
         F[0, i] = dy
         F[1, i] = h * K[0, i] - dy
@@ -312,8 +312,8 @@ def _build_dense(y_old, y_new, h, K, F):
 
 
 @njit(cache=True)
-def _dense_eval(x, y_old, F, out):
-    for i in range(_NY):
+def dense_eval(x, y_old, F, out):
+    for i in range(NY):
         acc = 0.0
         for m in range(6, -1, -1):
             acc += F[m, i]
@@ -325,8 +325,8 @@ def _dense_eval(x, y_old, F, out):
 
 
 @njit(cache=True)
-def _make_dense(t, y, t_new, y_new, h, P, fire, a_held, K, F, ytmp, ftmp):
-    """DOP853 dense output of the accepted step [t, t + h] into F (first ``_NY`` components)."""
-    _rhs(_MODE_FULL, t_new, y_new, P, fire, a_held, ftmp)
+def make_dense(t, y, t_new, y_new, h, P, fire, a_held, K, F, ytmp, ftmp):
+    """DOP853 dense output of the accepted step [t, t + h] into F (first ``NY`` components)."""
+    rhs(MODE_FULL, t_new, y_new, P, fire, a_held, ftmp)
     _dense_stages(t, y, ftmp, h, P, fire, K, ytmp)
     _build_dense(y, y_new, h, K, F)

@@ -1,12 +1,12 @@
 """The reference integrator: every force, adaptive DOP853, events located on the dense output.
 
 ``integrate_segment`` integrates gravity (+ J2), drag and the laser continuously (the
-``_MODE_FULL`` right-hand side of ``forces.py``, with the laser delta-v as a 7th component) with
+``MODE_FULL`` right-hand side of ``forces.py``, with the laser delta-v as a 7th component) with
 DOP853 (``dop853.py``) until the first enabled event:
 
-- g1 = elevation - epsilon (``geometry._look``), g2 = range rate, g4 = perigee radius - target
-  (``geometry._perigee_radius``; only downward): state events, bracketed on the DOP853 dense
-  output and hit with a re-step to the event;
+- g1 = elevation - epsilon (``geometry.look_kernel``), g2 = range rate, g4 = perigee radius -
+  target (``geometry.perigee_radius_kernel``; only downward): state events, bracketed on the
+  DOP853 dense output and hit with a re-step to the event;
 - g3 = t - t_timer, g5 = t - t_end: time events, hit exactly by clipping the last step.
 
 For a station network (``model.StationNetwork``) g1 and g2 are every station's own (its site
@@ -28,28 +28,28 @@ from numba import njit
 import numpy as np
 
 from laser_station.physics.fast.dop853 import (
-    _NY,
-    _ATOL_TIME_s,
-    _dense_eval,
-    _dop853_step,
-    _initial_step,
-    _make_dense,
-    _step_factor,
+    NY,
+    ATOL_TIME_s,
+    dense_eval,
+    dop853_step,
+    initial_step,
+    make_dense,
+    step_factor,
 )
-from laser_station.physics.fast.forces import _MODE_FULL, _band, _height_m, _model_length, _rhs
-from laser_station.physics.fast.geometry import _look, _perigee_radius
+from laser_station.physics.fast.forces import MODE_FULL, band, height_m, model_length, rhs
+from laser_station.physics.fast.geometry import look_kernel, perigee_radius_kernel
 from laser_station.physics.fast.model import (
-    _I_BALLISTIC,
-    _I_MIN_EL,
-    _I_MU,
-    _I_NATM,
-    _I_OMEGA_E,
-    _I_RP_TARGET,
+    I_BALLISTIC,
+    I_MIN_EL,
+    I_MU,
+    I_NATM,
+    I_OMEGA_E,
+    I_RP_TARGET,
     STATUS_MESSAGES,
     STATUS_OK,
     ForceModel,
-    _network_of,
-    _packed_of,
+    network_of,
+    packed_of,
     state_size,
 )
 
@@ -89,13 +89,13 @@ def _g_state(i, t, y, P, o):
     """State event i (0: elevation - epsilon, 1: range rate, 3: perigee radius - target) of
     the station whose entries start at offset ``o`` of P (the perigee is the network's)."""
     if i == 0:
-        sin_el, _, _, _ = _look(t, y, P, o)
+        sin_el, _, _, _ = look_kernel(t, y, P, o)
         sin_el = min(1.0, max(-1.0, sin_el))
-        return math.asin(sin_el) - P[o + _I_MIN_EL]
+        return math.asin(sin_el) - P[o + I_MIN_EL]
     if i == 1:
-        _, _, rr, _ = _look(t, y, P, o)
+        _, _, rr, _ = look_kernel(t, y, P, o)
         return rr
-    return _perigee_radius(y, P[_I_MU]) - P[_I_RP_TARGET]
+    return perigee_radius_kernel(y, P[I_MU]) - P[I_RP_TARGET]
 
 
 @njit(cache=True)
@@ -132,9 +132,9 @@ def _first_crossing(which, side_new, k0, t, h, y, F, ytmp, P, o):
     xb = 1.0
     while (xb - xa) * h > _EVENT_TIME_TOL_s:
         xm = 0.5 * (xa + xb)
-        _dense_eval(xm, y, F, ytmp)
+        dense_eval(xm, y, F, ytmp)
         if which == _BAND_EDGE:
-            crossed = _band(_height_m(ytmp[0], ytmp[1], ytmp[2], P), P) != k0
+            crossed = band(height_m(ytmp[0], ytmp[1], ytmp[2], P), P) != k0
         else:
             crossed = _side(which, _g_state(which, t + xm * h, ytmp, P, o)) == side_new
         if crossed:
@@ -154,7 +154,7 @@ def _integrate_segment_kernel(t0, y0, t_end, t_timer, fire, h0, rtol, atol_m, P,
     is returned with the bit mask of the stations whose same event falls at the same instant
     (identical event functions, e.g. co-sited stations): usually one bit.
     """
-    length = _model_length(P)
+    length = model_length(P)
     n_st = P.shape[0] // length
     n = y0.shape[0]
     a_held = np.zeros(3)
@@ -165,7 +165,7 @@ def _integrate_segment_kernel(t0, y0, t_end, t_timer, fire, h0, rtol, atol_m, P,
     ytmp = np.empty(n)
     ftmp = np.empty(n)
     y[:] = y0
-    atol_v = atol_m / _ATOL_TIME_s
+    atol_v = atol_m / ATOL_TIME_s
     t = t0
     steps = 0
     rejects = 0
@@ -194,11 +194,11 @@ def _integrate_segment_kernel(t0, y0, t_end, t_timer, fire, h0, rtol, atol_m, P,
     elif last_event == 4:
         side_p = 1 if last_direction > 0 else -1
     xbs = np.empty((n_st, 2))
-    check_bands = P[_I_BALLISTIC] != 0.0 and P[_I_NATM] > 1.0
-    _rhs(_MODE_FULL, t, y, P, fire, a_held, K[0])
+    check_bands = P[I_BALLISTIC] != 0.0 and P[I_NATM] > 1.0
+    rhs(MODE_FULL, t, y, P, fire, a_held, K[0])
     h = h0
     if not (h > 0.0) or not math.isfinite(h):
-        h = _initial_step(_MODE_FULL, t, y, K[0], P, fire, a_held, _NY, rtol, atol_m, atol_v,
+        h = initial_step(MODE_FULL, t, y, K[0], P, fire, a_held, NY, rtol, atol_m, atol_v,
                           ytmp, ftmp)
     rejected = False
     while True:
@@ -210,18 +210,18 @@ def _integrate_segment_kernel(t0, y0, t_end, t_timer, fire, h0, rtol, atol_m, P,
             for j in range(n_st):
                 if sides[j, 0] < 0:
                     o = j * length
-                    sin_el, rng, _, vrel = _look(t, y, P, o)
-                    gap = math.sin(P[o + _I_MIN_EL]) - sin_el
+                    sin_el, rng, _, vrel = look_kernel(t, y, P, o)
+                    gap = math.sin(P[o + I_MIN_EL]) - sin_el
                     if gap > 0.0:
-                        h_look = gap / (vrel / rng + P[_I_OMEGA_E])
+                        h_look = gap / (vrel / rng + P[I_OMEGA_E])
                         h = min(h, max(h_look, _ELEVATION_MIN_STEP_s))
         last = t + 1.01 * h >= t_stop
         h_try = t_stop - t if last else h
-        err = _dop853_step(_MODE_FULL, t, y, h_try, P, fire, a_held, n, _NY, K, y_new, ytmp,
+        err = dop853_step(MODE_FULL, t, y, h_try, P, fire, a_held, n, NY, K, y_new, ytmp,
                            rtol, atol_m, atol_v)
         if not math.isfinite(err):
             return t, y, 0, 0, 0, h, steps, rejects, 3
-        fac = _step_factor(err, rejected)
+        fac = step_factor(err, rejected)
         if err > 1.0:
             rejects += 1
             h = h_try * fac
@@ -246,7 +246,7 @@ def _integrate_segment_kernel(t0, y0, t_end, t_timer, fire, h0, rtol, atol_m, P,
                 if side_new == sides[j, i]:
                     continue
                 if not have_dense:
-                    _make_dense(t, y, t_new, y_new, h_try, P, fire, a_held, K, F, ytmp, ftmp)
+                    make_dense(t, y, t_new, y_new, h_try, P, fire, a_held, K, F, ytmp, ftmp)
                     have_dense = True
                 xb = _first_crossing(i, side_new, 0, t, h_try, y, F, ytmp, P, j * length)
                 xbs[j, i] = xb
@@ -260,7 +260,7 @@ def _integrate_segment_kernel(t0, y0, t_end, t_timer, fire, h0, rtol, atol_m, P,
                 side_p = side_new
             elif side_new != side_p:
                 if not have_dense:
-                    _make_dense(t, y, t_new, y_new, h_try, P, fire, a_held, K, F, ytmp, ftmp)
+                    make_dense(t, y, t_new, y_new, h_try, P, fire, a_held, K, F, ytmp, ftmp)
                     have_dense = True
                 xb = _first_crossing(3, side_new, 0, t, h_try, y, F, ytmp, P, 0)
                 if xb < x_first:
@@ -269,10 +269,10 @@ def _integrate_segment_kernel(t0, y0, t_end, t_timer, fire, h0, rtol, atol_m, P,
         # Density band edges: the table's density and its slope jump there, which no step may
         # straddle (stepping across them costs metres after a few orbits at rtol 1e-10).
         if check_bands:
-            k0 = _band(_height_m(y[0], y[1], y[2], P), P)
-            if _band(_height_m(y_new[0], y_new[1], y_new[2], P), P) != k0:
+            k0 = band(height_m(y[0], y[1], y[2], P), P)
+            if band(height_m(y_new[0], y_new[1], y_new[2], P), P) != k0:
                 if not have_dense:
-                    _make_dense(t, y, t_new, y_new, h_try, P, fire, a_held, K, F, ytmp, ftmp)
+                    make_dense(t, y, t_new, y_new, h_try, P, fire, a_held, K, F, ytmp, ftmp)
                     have_dense = True
                 xb = _first_crossing(_BAND_EDGE, 0, k0, t, h_try, y, F, ytmp, P, 0)
                 if xb < x_first:
@@ -283,13 +283,13 @@ def _integrate_segment_kernel(t0, y0, t_end, t_timer, fire, h0, rtol, atol_m, P,
             # accepted, so within the tolerance), for an 8th-order state at the event.
             # K[0] still holds f(t, y).
             h_ev = x_first * h_try
-            _dop853_step(_MODE_FULL, t, y, h_ev, P, fire, a_held, n, _NY, K, y_new, ytmp,
+            dop853_step(MODE_FULL, t, y, h_ev, P, fire, a_held, n, NY, K, y_new, ytmp,
                          rtol, atol_m, atol_v)
             if first == _BAND_EDGE:
                 # Restart just past the edge, in the new band; no event for the caller.
                 t = t + h_ev
                 y[:] = y_new
-                _rhs(_MODE_FULL, t, y, P, fire, a_held, K[0])
+                rhs(MODE_FULL, t, y, P, fire, a_held, K[0])
                 h = h_try * fac
                 rejected = False
                 continue
@@ -306,7 +306,7 @@ def _integrate_segment_kernel(t0, y0, t_end, t_timer, fire, h0, rtol, atol_m, P,
         if last:
             # The clipped last step says little about the step size: keep the unclipped one.
             return t, y, stop_event, 1, 0, max(h, h_try * fac), steps, rejects, 0
-        _rhs(_MODE_FULL, t, y, P, fire, a_held, K[0])
+        rhs(MODE_FULL, t, y, P, fire, a_held, K[0])
         h = h_try * fac
         rejected = False
 
@@ -320,7 +320,7 @@ def event_values(t_s: float, y: np.ndarray, model: ForceModel, t_timer_s: float 
     g1 = elevation - epsilon (rad), g2 = range rate (m/s), g3 = t - t_timer (s),
     g4 = perigee radius - target (m), g5 = t - t_end (s).
     """
-    return _event_values(float(t_s), np.asarray(y, dtype=np.float64), _packed_of(model),
+    return _event_values(float(t_s), np.asarray(y, dtype=np.float64), packed_of(model),
                          float(t_timer_s), float(t_end_s))
 
 
@@ -408,7 +408,7 @@ def integrate_segment(t0_s: float, y0: np.ndarray, t_end_s: float, model,
     restarting a few centimetres). The error norm is that of the first 7 components: a
     network's per-station delta-v components are integrated, but do not steer the step.
     """
-    P, n_st = _network_of(model)
+    P, n_st = network_of(model)
     if isinstance(firing, (bool, np.bool_)):
         fire = (1 << n_st) - 1 if firing else 0
     else:

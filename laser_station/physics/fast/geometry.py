@@ -3,15 +3,15 @@
 ``look`` and ``line_of_sight`` are the compiled form of ``frames.look_angles`` for the station in
 the model (a test, ``test/physics/test_fast_crosscheck.py``, holds them equal): the step policy
 and the tracker call them every step, where numpy's ``look_angles`` would cost 70 us a step.
-The station is rotated into eci by ``forces._station_eci`` (theta(t) = theta0 + omega_E t), the
+The station is rotated into eci by ``forces.station_eci`` (theta(t) = theta0 + omega_E t), the
 same rotation the laser direction uses; the relative velocity is
 v_rel = v - omega_E z_hat x r_station.
 
 The perigee radius is p / (1 + e), p = h^2 / mu, with e the length of the eccentricity vector
 (Vallado 2013 Algorithm 9), as ``orbits.perigee_apogee_radius_m``.
 
-The kernels ``_look`` and ``_perigee_radius`` are also the elevation, range-rate and perigee
-event functions of the reference integrator (``events.py``).
+The kernels ``look_kernel`` and ``perigee_radius_kernel`` are also the elevation, range-rate and
+perigee event functions of the reference integrator (``events.py``).
 """
 
 from __future__ import annotations
@@ -21,13 +21,13 @@ import math
 from numba import njit
 import numpy as np
 
-from laser_station.physics.fast.forces import _station_eci
-from laser_station.physics.fast.model import _I_OMEGA_E, ForceModel
+from laser_station.physics.fast.forces import station_eci
+from laser_station.physics.fast.model import I_OMEGA_E, ForceModel
 
 # --- Kernels ------------------------------------------------------------------------------------
 
 @njit(cache=True)
-def _perigee_radius(y, mu):
+def perigee_radius_kernel(y, mu):
     x, yy, z, vx, vy, vz = y[0], y[1], y[2], y[3], y[4], y[5]
     r = math.sqrt(x * x + yy * yy + z * z)
     hx = yy * vz - z * vy
@@ -45,11 +45,11 @@ def _perigee_radius(y, mu):
 
 
 @njit(cache=True)
-def _look(t, y, P, o):
+def look_kernel(t, y, P, o):
     """(sin elevation, range, range rate, |v_rel|) of the debris seen from the station whose
     entries start at offset ``o`` of P (0 for a ForceModel's, see ``model.StationNetwork``)."""
-    sx, sy, sz, ux, uy, uz = _station_eci(t, P, o)
-    w = P[_I_OMEGA_E]
+    sx, sy, sz, ux, uy, uz = station_eci(t, P, o)
+    w = P[I_OMEGA_E]
     dx = y[0] - sx
     dy = y[1] - sy
     dz = y[2] - sz
@@ -65,8 +65,8 @@ def _look(t, y, P, o):
 
 @njit(cache=True)
 def _line_of_sight(t, y, P, out):
-    sx, sy, sz, ux, uy, uz = _station_eci(t, P, 0)
-    w = P[_I_OMEGA_E]
+    sx, sy, sz, ux, uy, uz = station_eci(t, P, 0)
+    w = P[I_OMEGA_E]
     out[0] = y[0] - sx
     out[1] = y[1] - sy
     out[2] = y[2] - sz
@@ -88,7 +88,7 @@ def perigee_radius_m(y: np.ndarray, mu_m3_s2: float) -> float:
     e is the length of the eccentricity vector (Vallado 2013 Algorithm 9), the same quantity as
     ``orbits.perigee_apogee_radius_m``.
     """
-    return float(_perigee_radius(np.asarray(y, dtype=np.float64), float(mu_m3_s2)))
+    return float(perigee_radius_kernel(np.asarray(y, dtype=np.float64), float(mu_m3_s2)))
 
 
 def look(t_s: float, y: np.ndarray, model: ForceModel) -> tuple[float, float, float, float]:
@@ -97,7 +97,7 @@ def look(t_s: float, y: np.ndarray, model: ForceModel) -> tuple[float, float, fl
     The compiled form of ``frames.look_angles`` for the station in ``model`` (a test checks
     them against each other); the step policy calls it every step.
     """
-    sin_el, rng, rr, vrel = _look(float(t_s), y, model._packed, 0)
+    sin_el, rng, rr, vrel = look_kernel(float(t_s), y, model._packed, 0)
     return math.asin(min(1.0, max(-1.0, sin_el))), rng, rr, vrel
 
 

@@ -12,9 +12,9 @@ import math
 from numba import njit
 import numpy as np
 
-from laser_station.physics.fast.dop853 import _ATOL_TIME_s, _dop853_step, _step_factor
-from laser_station.physics.fast.forces import _MODE_HELD, _MODE_HELD_LOS, _rhs
-from laser_station.physics.fast.model import ForceModel, _network_of
+from laser_station.physics.fast.dop853 import ATOL_TIME_s, dop853_step, step_factor
+from laser_station.physics.fast.forces import MODE_HELD, MODE_HELD_LOS, rhs
+from laser_station.physics.fast.model import ForceModel, network_of
 
 # Fixed tolerances of the per-step propagator: a 0.1-30 s step of a LEO orbit is exact to well
 # below a millimetre with them (test_fast_crosscheck checks it against Kepler).
@@ -24,11 +24,11 @@ HELD_ATOL_m = 1.0e-6
 
 @njit(cache=True)
 def _propagate_held_kernel(y0, dt, a_held, P):
-    return _held_kernel(_MODE_HELD, 0.0, y0, dt, a_held, P)
+    return held_kernel(MODE_HELD, 0.0, y0, dt, a_held, P)
 
 
 @njit(cache=True)
-def _held_kernel(mode, t0, y0, dt, a_held, P):
+def held_kernel(mode, t0, y0, dt, a_held, P):
     y = np.empty(6)
     if dt == 0.0:
         y[:] = y0
@@ -38,8 +38,8 @@ def _held_kernel(mode, t0, y0, dt, a_held, P):
     ytmp = np.empty(6)
     y[:] = y0
     direction = 1.0 if dt > 0.0 else -1.0
-    atol_v = HELD_ATOL_m / _ATOL_TIME_s
-    _rhs(mode, t0, y, P, 0, a_held, K[0])
+    atol_v = HELD_ATOL_m / ATOL_TIME_s
+    rhs(mode, t0, y, P, 0, a_held, K[0])
     t = 0.0
     h = dt
     rejected = False
@@ -47,18 +47,18 @@ def _held_kernel(mode, t0, y0, dt, a_held, P):
         last = (t + 1.01 * h - dt) * direction >= 0.0
         if last:
             h = dt - t
-        err = _dop853_step(mode, t0 + t, y, h, P, 0, a_held, 6, 6, K, y_new, ytmp,
+        err = dop853_step(mode, t0 + t, y, h, P, 0, a_held, 6, 6, K, y_new, ytmp,
                            HELD_RTOL, HELD_ATOL_m, atol_v)
         if not math.isfinite(err):
             y[:] = np.nan
             return y
-        fac = _step_factor(err, rejected)
+        fac = step_factor(err, rejected)
         if err <= 1.0:
             if last:
                 return y_new
             t += h
             y[:] = y_new
-            _rhs(mode, t0 + t, y, P, 0, a_held, K[0])
+            rhs(mode, t0 + t, y, P, 0, a_held, K[0])
             h *= fac
             rejected = False
         else:
@@ -120,7 +120,7 @@ def propagate_held_los(t0_s: float, y0: np.ndarray, dt_s: float, hold: np.ndarra
         ds_{n-1}/dt]``: the acceleration is ``a + da/dt (t - t0) + (f + df/dt (t - t0)) D(t)
         + sum_j (s_j + ds_j/dt (t - t0)) (G/m)_j k_j(t)`` (a station with s_j = 0 does not
         fire: its rate is not read). With shape 1, D is the model's own drag acceleration at
-        the current state (its table density, ``forces._drag``) and f a ratio; with shape 0,
+        the current state (its table density, ``forces.drag``) and f a ratio; with shape 0,
         D = -|v_rel| v_rel, v_rel the velocity relative to the atmosphere, and f is kd (1/m).
         k_j is the unit line of sight from station j to the debris at t, (G/m)_j the gain of
         station j in ``network``.
@@ -136,5 +136,5 @@ def propagate_held_los(t0_s: float, y0: np.ndarray, dt_s: float, hold: np.ndarra
     The same DOP853 and tolerances as :func:`propagate_held`; with every s_j = 0 and no rate it
     integrates the same equation. Deterministic: the same inputs give bit-identical outputs.
     """
-    P = network if isinstance(network, np.ndarray) else _network_of(network)[0]
-    return _held_kernel(_MODE_HELD_LOS, float(t0_s), y0, float(dt_s), hold, P)
+    P = network if isinstance(network, np.ndarray) else network_of(network)[0]
+    return held_kernel(MODE_HELD_LOS, float(t0_s), y0, float(dt_s), hold, P)

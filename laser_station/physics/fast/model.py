@@ -21,40 +21,40 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 # --- Packed parameter layout (one float64 array; index names are compile-time constants) -----
-_I_MU = 0
-_I_J2 = 1
-_I_RE = 2
-_I_FLAT = 3
-_I_ELLIPSOID = 4
-_I_OMEGA_ATM = 5
-_I_ATM_SCALE = 6
-_I_BALLISTIC = 7
-_I_THETA0 = 8
-_I_OMEGA_E = 9
-_I_MIN_EL = 10
-_I_RP_TARGET = 11
-_I_GAIN = 12  # 9 entries, row-major
-_I_ST = 21  # station position, ecef (3)
-_I_UP = 24  # station up unit vector, ecef (3)
-_I_NATM = 27
-_I_ATM = 28  # then N base altitudes, N base densities, N scale heights
-_N_HEADER = 28
+I_MU = 0
+I_J2 = 1
+I_RE = 2
+I_FLAT = 3
+I_ELLIPSOID = 4
+I_OMEGA_ATM = 5
+I_ATM_SCALE = 6
+I_BALLISTIC = 7
+I_THETA0 = 8
+I_OMEGA_E = 9
+I_MIN_EL = 10
+I_RP_TARGET = 11
+I_GAIN = 12  # 9 entries, row-major
+I_ST = 21  # station position, ecef (3)
+I_UP = 24  # station up unit vector, ecef (3)
+I_NATM = 27
+I_ATM = 28  # then N base altitudes, N base densities, N scale heights
+N_HEADER = 28
 
 # The entries a station owns (its site, epsilon and laser gain); every other entry (the Earth,
 # the debris, the atmosphere, the stop rule) is common to a network's stations.
 _STATION_FIELDS = ("laser_gain_m_s2", "station_ecef_m", "station_up_ecef", "min_elevation_rad")
 
 # The reference integrator's state: position (3), velocity (3) and the laser delta-v of the
-# summed laser acceleration (1): these _NY components steer its step size. A network of n > 1
+# summed laser acceleration (1): these NY components steer its step size. A network of n > 1
 # stations appends each station's own laser delta-v (n), which are integrated but do not.
-_NY = 7
+NY = 7
 # Station bit masks (the stations of an event) are int64.
-_MAX_STATIONS = 63
+MAX_STATIONS = 63
 
 
 def state_size(n_stations: int) -> int:
     """Components of the reference integrator's state for ``n_stations`` stations."""
-    return _NY if n_stations == 1 else _NY + n_stations
+    return NY if n_stations == 1 else NY + n_stations
 
 STATUS_OK = 0
 STATUS_MAX_STEPS = 1
@@ -163,26 +163,26 @@ class ForceModel:
         if not self.mu_m3_s2 > 0.0:
             raise ValueError(f"ForceModel.mu_m3_s2 = {self.mu_m3_s2}; expected > 0 m^3/s^2")
         n = h0.size
-        p = np.empty(_N_HEADER + 3 * n)
-        p[_I_MU] = self.mu_m3_s2
-        p[_I_J2] = self.j2
-        p[_I_RE] = self.r_earth_m
-        p[_I_FLAT] = self.flattening
-        p[_I_ELLIPSOID] = 1.0 if self.height_on_ellipsoid else 0.0
-        p[_I_OMEGA_ATM] = self.omega_atmosphere_rad_s
-        p[_I_ATM_SCALE] = self.atm_scale
-        p[_I_BALLISTIC] = self.ballistic_m2_kg
-        p[_I_THETA0] = self.theta0_rad
-        p[_I_OMEGA_E] = self.omega_earth_rad_s
-        p[_I_MIN_EL] = self.min_elevation_rad
-        p[_I_RP_TARGET] = self.perigee_target_m
-        p[_I_GAIN:_I_GAIN + 9] = self.laser_gain_m_s2.ravel()
-        p[_I_ST:_I_ST + 3] = self.station_ecef_m
-        p[_I_UP:_I_UP + 3] = self.station_up_ecef
-        p[_I_NATM] = n
-        p[_I_ATM:_I_ATM + n] = h0
-        p[_I_ATM + n:_I_ATM + 2 * n] = rho0
-        p[_I_ATM + 2 * n:_I_ATM + 3 * n] = hs
+        p = np.empty(N_HEADER + 3 * n)
+        p[I_MU] = self.mu_m3_s2
+        p[I_J2] = self.j2
+        p[I_RE] = self.r_earth_m
+        p[I_FLAT] = self.flattening
+        p[I_ELLIPSOID] = 1.0 if self.height_on_ellipsoid else 0.0
+        p[I_OMEGA_ATM] = self.omega_atmosphere_rad_s
+        p[I_ATM_SCALE] = self.atm_scale
+        p[I_BALLISTIC] = self.ballistic_m2_kg
+        p[I_THETA0] = self.theta0_rad
+        p[I_OMEGA_E] = self.omega_earth_rad_s
+        p[I_MIN_EL] = self.min_elevation_rad
+        p[I_RP_TARGET] = self.perigee_target_m
+        p[I_GAIN:I_GAIN + 9] = self.laser_gain_m_s2.ravel()
+        p[I_ST:I_ST + 3] = self.station_ecef_m
+        p[I_UP:I_UP + 3] = self.station_up_ecef
+        p[I_NATM] = n
+        p[I_ATM:I_ATM + n] = h0
+        p[I_ATM + n:I_ATM + 2 * n] = rho0
+        p[I_ATM + 2 * n:I_ATM + 3 * n] = hs
         p.setflags(write=False)
         object.__setattr__(self, "_packed", p)
 
@@ -225,9 +225,9 @@ class StationNetwork:
         models = tuple(self.models)
         if not models or not all(isinstance(m, ForceModel) for m in models):
             raise ValueError("StationNetwork: expected a non-empty sequence of ForceModel")
-        if len(models) > _MAX_STATIONS:
+        if len(models) > MAX_STATIONS:
             raise ValueError(f"StationNetwork: {len(models)} stations; the kernels take at "
-                             f"most {_MAX_STATIONS} (their event masks are 64-bit integers)")
+                             f"most {MAX_STATIONS} (their event masks are 64-bit integers)")
         first = models[0]
         for k, m in enumerate(models[1:], start=1):
             for f in fields(ForceModel):
@@ -254,11 +254,11 @@ class StationNetwork:
         return self._packed
 
 
-def _packed_of(model) -> np.ndarray:
+def packed_of(model) -> np.ndarray:
     return model._packed if isinstance(model, ForceModel) else model
 
 
-def _network_of(model) -> tuple[np.ndarray, int]:
+def network_of(model) -> tuple[np.ndarray, int]:
     """(packed network, number of stations) of a ForceModel, StationNetwork or sequence."""
     if isinstance(model, ForceModel):
         return model._packed, 1

@@ -1,16 +1,16 @@
 """The events step policy's arithmetic for a step with every laser off, compiled.
 
-``sim.lockstep.TimeMaster`` sizes and integrates each step of the ``events`` policy
-(docs/design.md, "Step policy events"). While no laser fires, which is most of a campaign's
-steps, that work is the same few dozen scalar operations every step; these two kernels do it
-in one call each, with the same operations in the same order as the Python it replaces, so
-that a step gives the same numbers whether it runs in the engine or in the propagator node
-(both call these kernels through the same ``TimeMaster``):
+``sim.lockstep.TimeMaster`` (``sim.stepping.EventStepper``) sizes and integrates each step of
+the ``events`` policy (docs/design.md, "Step policy events"). While no laser fires, which is
+most of a campaign's steps, that work is the same few dozen scalar operations every step; these
+two kernels do it in one call each, with the same operations in the same order as the Python it
+replaces, so that a step gives the same numbers whether it runs in the engine or in the
+propagator node (both call these kernels through the same ``TimeMaster``):
 
 - :func:`plan_coast`: the non-laser force split into a drag part and a rest
-  (``roles.Propagator.drag_split``), their rates from the last step, the step's length from
+  (``roles.OrbitStepper.drag_split``), their rates from the last step, the step's length from
   the drag's error estimate (``integrator.drag_rtol``), the first-step and growth limits and
-  the bound of no station reaching its epsilon (``roles.StepPolicy.reach_ns``), and the hold
+  the bound of no station reaching its epsilon (``stepping.StepPolicy.reach_ns``), and the hold
   array of ``fast.propagate_held_los``;
 - :func:`end_of_coast`: the state at the step's end (the held integration), every station's
   geometry there, the perigee altitude, the event functions and whether one changed sign.
@@ -27,10 +27,10 @@ from numba import njit
 import numpy as np
 
 from laser_station.physics.constants import OMEGA_EARTH_GMST_rad_s
-from laser_station.physics.fast.forces import _MODE_HELD_LOS, _drag, _model_length
-from laser_station.physics.fast.geometry import _look, _perigee_radius
-from laser_station.physics.fast.held import _held_kernel
-from laser_station.physics.fast.model import _I_BALLISTIC, _I_MIN_EL, _I_MU, _I_OMEGA_ATM, _I_RE
+from laser_station.physics.fast.forces import MODE_HELD_LOS, drag, model_length
+from laser_station.physics.fast.geometry import look_kernel, perigee_radius_kernel
+from laser_station.physics.fast.held import held_kernel
+from laser_station.physics.fast.model import I_BALLISTIC, I_MIN_EL, I_MU, I_OMEGA_ATM, I_RE
 
 _NS_PER_S = 1_000_000_000
 
@@ -43,19 +43,19 @@ def _norm3(x, y, z):
 @njit(cache=True)
 def _plan(t_ns, t_s, y, other, mass, P, hist, hist_t, hist_rest, looks, sin_eps, cap0, coarse_ns,
           min_ns, max_ns, drag_rtol, omega_e, out, hold):
-    # --- the non-laser force as f D + rest (Propagator.drag_split) ---
+    # --- the non-laser force as f D + rest (OrbitStepper.drag_split) ---
     ax = other[0] / mass
     ay = other[1] / mass
     az = other[2] / mass
     shape = 0.0
     dx = dy = dz = 0.0
     dd = 0.0
-    if P[_I_BALLISTIC] > 0.0:
-        dx, dy, dz = _drag(y[0], y[1], y[2], y[3], y[4], y[5], P)
+    if P[I_BALLISTIC] > 0.0:
+        dx, dy, dz = drag(y[0], y[1], y[2], y[3], y[4], y[5], P)
         dd = dx * dx + dy * dy + dz * dz
         shape = 1.0 if dd > 0.0 else 0.0
     if shape == 0.0:
-        w = P[_I_OMEGA_ATM]
+        w = P[I_OMEGA_ATM]
         vx = y[3] + w * y[1]
         vy = y[4] - w * y[0]
         vz = y[5]
@@ -68,7 +68,7 @@ def _plan(t_ns, t_s, y, other, mass, P, hist, hist_t, hist_rest, looks, sin_eps,
     else:
         d_size = y[3] * y[3] + y[4] * y[4] + y[5] * y[5]
     rx, ry, rz = ax - kd * dx, ay - kd * dy, az - kd * dz
-    # --- the step's length (TimeMaster._event_step) ---
+    # --- the step's length (EventStepper._event_step) ---
     cap = cap0
     kd_rate = 0.0
     qx = qy = qz = 0.0
@@ -105,8 +105,8 @@ def _plan(t_ns, t_s, y, other, mass, P, hist, hist_t, hist_rest, looks, sin_eps,
             limit = min(limit, 3.0 * dt1)
             cap = min(cap, max(min_ns, np.int64(min(limit, 1e6) * _NS_PER_S)))
     # --- no station below its epsilon can reach it within the step (StepPolicy.reach_ns) ---
-    cap = min(cap, _reach_ns(y, P[_I_MU], looks, P, sin_eps, min_ns, max_ns, omega_e))
-    # --- the hold (Propagator.hold, no laser part) ---
+    cap = min(cap, _reach_ns(y, P[I_MU], looks, P, sin_eps, min_ns, max_ns, omega_e))
+    # --- the hold (OrbitStepper.hold, no laser part) ---
     hold[:] = 0.0
     hold[0], hold[1], hold[2] = rx, ry, rz
     hold[3], hold[4], hold[5] = qx, qy, qz
@@ -131,10 +131,10 @@ def _reach_ns(y, mu, looks, P, sin_eps, min_ns, max_ns, omega_e):
     h_min_m = max(rn - 6.4e6, 1.0e4)
     best = max_ns
     n = looks.shape[0]
-    length = _model_length(P)
+    length = model_length(P)
     for j in range(n):
         el_rad, range_m, vrel_m_s = looks[j, 0], looks[j, 1], looks[j, 3]
-        gap = P[j * length + _I_MIN_EL] - el_rad
+        gap = P[j * length + I_MIN_EL] - el_rad
         if gap <= 0.0:
             continue
         dt = gap / (vrel_m_s / range_m + omega_e)
@@ -154,22 +154,22 @@ def _reach_ns(y, mu, looks, P, sin_eps, min_ns, max_ns, omega_e):
 
 @njit(cache=True)
 def _end(t1_s, t_s, y, cap, hold, P, seen, reached, target_m, looks_out, values_out):
-    y1 = _held_kernel(_MODE_HELD_LOS, t_s, y, cap * 1e-9, hold, P)
+    y1 = held_kernel(MODE_HELD_LOS, t_s, y, cap * 1e-9, hold, P)
     if not math.isfinite(y1[0] + y1[1] + y1[2] + y1[3] + y1[4] + y1[5]):
         return y1, math.nan, 0
     n = looks_out.shape[0]
-    length = _model_length(P)
+    length = model_length(P)
     k = 0
     for j in range(n):
-        sin_el, rng, rr, vrel = _look(t1_s, y1, P, j * length)
+        sin_el, rng, rr, vrel = look_kernel(t1_s, y1, P, j * length)
         el = math.asin(min(1.0, max(-1.0, sin_el)))
         looks_out[j, 0], looks_out[j, 1], looks_out[j, 2], looks_out[j, 3] = el, rng, rr, vrel
-        values_out[k] = el - P[j * length + _I_MIN_EL]
+        values_out[k] = el - P[j * length + I_MIN_EL]
         k += 1
         if seen[j]:
             values_out[k] = rr
             k += 1
-    hp = _perigee_radius(y1, P[_I_MU]) - P[_I_RE]
+    hp = perigee_radius_kernel(y1, P[I_MU]) - P[I_RE]
     if not reached:
         values_out[k] = hp - target_m
         k += 1
@@ -192,7 +192,7 @@ def plan_coast(t_ns: int, t_s: float, y: np.ndarray, other_N: np.ndarray, mass_k
         The summed non-laser force (drag and any extra force node's).
     mass_kg : float, kg
     P : float64 ndarray
-        The hold network (``Propagator.hold_network``): station j's model at offset
+        The hold network (``OrbitStepper.hold_network``): station j's model at offset
         j * length; gravity, drag and the Earth from the first.
     hist : (5,) float64
         The last two steps: [has one, its drag ratio, has an older one, that one's drag
@@ -221,10 +221,10 @@ def plan_coast(t_ns: int, t_s: float, y: np.ndarray, other_N: np.ndarray, mass_k
 
 def reach_ns(y: np.ndarray, looks: np.ndarray, P: np.ndarray, sin_eps: np.ndarray,
              min_ns: int, max_ns: int) -> int:
-    """``roles.StepPolicy.reach_ns`` (its docstring has the bound): a step (ns) within which
+    """``stepping.StepPolicy.reach_ns`` (its docstring has the bound): a step (ns) within which
     no station below its epsilon can reach it; ``looks`` (n, 4) as :func:`plan_coast`'s,
     ``P`` the stations' packed network, ``sin_eps`` their sin(epsilon)."""
-    return int(_reach_ns(y, P[_I_MU], looks, P, sin_eps, min_ns, max_ns,
+    return int(_reach_ns(y, P[I_MU], looks, P, sin_eps, min_ns, max_ns,
                          OMEGA_EARTH_GMST_rad_s))
 
 

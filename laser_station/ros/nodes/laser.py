@@ -23,7 +23,7 @@ from laser_station.physics.constants import MU_EARTH_m3_s2
 from laser_station.ros import contract, convert
 from laser_station.ros.nodes.base import EXIT_REFUSED, ScenarioNode, exit_process, spin_node
 from laser_station.sim import assembly
-from laser_station.sim.lockstep import StampPairing
+from laser_station.sim.pairing import StampPairing
 from laser_station.sim.roles import Track, range_rate_m_s
 
 _TRACK, _STATE = 0, 1

@@ -16,7 +16,7 @@
 Each step: publish /clock and the state at t_k, wait for one message stamped t_k on every force
 and ack topic, check each (stamp, frame "eci", finite), sum the forces in ``force_topics`` order,
 hold the sum over the step and integrate (``sim.lockstep.TimeMaster``, the same object the
-in-process engine uses; ``sim.lockstep.StepBarrier`` keeps the step's answers and decides on
+in-process engine uses; ``sim.barrier.StepBarrier`` keeps the step's answers and decides on
 resends and timeouts). The propagator runs on wall time (never ``use_sim_time``): its watchdog
 resends a step that got no complete answer within ``resend_s`` (the first step within
 ``first_resend_s``: a message lost while the endpoints still match at start-up) and fails,
@@ -52,7 +52,8 @@ from laser_station.ros.nodes.base import (
     spin_node,
 )
 from laser_station.sim import assembly
-from laser_station.sim.lockstep import StepBarrier, StepError, TimeMaster
+from laser_station.sim.barrier import StepBarrier
+from laser_station.sim.lockstep import StepError, TimeMaster
 
 _STAMP = struct.Struct("<iI")
 
@@ -103,7 +104,7 @@ class PropagatorNode(ScenarioNode):
                                    "wait after the graph is connected before the first step "
                                    "[s]")
 
-        self.tm = TimeMaster(assembly.make_propagator(s), assembly.initial_state(s),
+        self.tm = TimeMaster(assembly.make_orbit_stepper(s), assembly.initial_state(s),
                              round(s.stop.max_duration_s * convert.NS_PER_S),
                              s.station_names(), assembly.target_heat(s))
         self.barrier = StepBarrier(self.force_topics, self.ack_topics, resend_s,

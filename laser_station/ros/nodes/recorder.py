@@ -99,7 +99,7 @@ class RecorderNode(ScenarioNode):
         self.steps = 0  # steps complete (and acknowledged)
         if self.record == "passes":
             # The series rule's "active", as the propagator's ledger sees the step.
-            self._propagator = assembly.make_propagator(s)
+            self._orbit = assembly.make_orbit_stepper(s)
             self._laser_topics = [t for t in contract.laser_topics(s)
                                   if t in self.lockstep_topics]
             self._rule = SeriesRule(s.output.decimate_s)
@@ -225,7 +225,7 @@ class RecorderNode(ScenarioNode):
             if any(force_from_cdr(msgs[topic])):
                 return True
         y = state_from_cdr(msgs[contract.STATE.name])
-        return any(self._propagator.visible(t_ns / convert.NS_PER_S, y))
+        return any(self._orbit.visible(t_ns / convert.NS_PER_S, y))
 
     def _decide(self, t_ns: int) -> bool:
         """Step ``t_ns`` is complete: the rule decides on the step before it. Returns whether
@@ -278,7 +278,7 @@ class RecorderNode(ScenarioNode):
 
 
 class _Viewer:
-    """The recorder's drawing of the viewer's topics (``sim.scene``, ``ros.viz``).
+    """The recorder's drawing of the viewer's topics (``app.scene``, ``ros.viz``).
 
     From the state and laser forces of each complete step: a marker array when
     ``markers_interval_s`` of simulated time have passed since the last one or a station
@@ -296,7 +296,7 @@ class _Viewer:
     def __init__(self, node: "RecorderNode", s, markers_interval_s: float,
                  fix_interval_s: float, quiet_markers_interval_s: float,
                  quiet_fix_interval_s: float):
-        from laser_station.sim.scene import Scene
+        from laser_station.app.scene import Scene
         self.node = node
         self.scene = Scene.of(s)
         self.laser_topics = contract.laser_topics(s)

@@ -419,15 +419,15 @@ def _plot_groundtrack(plt, result: SimResult, out_dir: Path) -> Path:
     ``ground_circle``; the ground radius in the legend is ``R lambda``). The sphere and the
     geodetic latitudes put the circle within about 0.2 deg of the true contour. Engagements are
     the steps with ``firing`` (``firing@NAME`` in a network), marked in the colour of the station
-    that fired. Equirectangular map, coastlines from Natural Earth 1:110m (``sim.coastlines``),
+    that fired. Equirectangular map, coastlines from Natural Earth 1:110m (``app.coastlines``),
     a 30 deg grid; beside it the same, zoomed onto the stations (the box drawn on the map),
     stretched by 1 / cos(latitude) so that distances on the ground look the same both ways.
     """
     from matplotlib.collections import LineCollection
 
+    from laser_station.app.coastlines import coastlines_deg
     from laser_station.physics import passes as pass_physics
     from laser_station.physics.frames import EarthRotation, ecef_to_geodetic, geodetic_to_ecef
-    from laser_station.sim.coastlines import coastlines_deg
 
     cols, sc = result.timeseries, result.scenario
     t = np.asarray(cols["t_s"], float)

@@ -110,7 +110,7 @@ def along_first_pass(s: Scenario, station: str | None = None, samples: int = 7,
                      days: float = 1.0) -> tuple[dict, list[dict]]:
     """The budget at ``samples`` times of the first pass over ``station`` (default: the
     first station): (the pass, one budget per sample, AOS to LOS)."""
-    from laser_station.sim import passes
+    from laser_station.app import passes
 
     pred = passes.predict(s, days=days, station=station)
     if not pred.rows:
