@@ -515,8 +515,13 @@ def _study_held(args, release) -> int:
                 if bar:
                     bar.close()
             wall_s = time.perf_counter() - t0
-            return _study_written(args, sweep, out_dir, keys, runs, outcomes, jobs, workers,
-                                  wall_s, base, axes, dists)
+            try:
+                return _study_written(args, sweep, out_dir, keys, runs, outcomes, jobs,
+                                      workers, wall_s, base, axes, dists)
+            except OSError as exc:  # a full disk: each file is whole or not there (app.files)
+                _error(f"writing the study's results.csv, plots and study.json to "
+                       f"{cut_text(str(out_dir))} failed ({exc.strerror or exc})")
+                return EXIT_FAILED
     except BaseException as exc:
         for d in reversed(made):  # a refused study leaves no empty folder behind
             _remove_empty_tree(d)
@@ -529,6 +534,8 @@ def _study_held(args, release) -> int:
 def _study_written(args, sweep, out_dir, keys, runs, outcomes, jobs, workers, wall_s, base,
                    axes, dists) -> int:
     """results.csv, the plots and study.json of a study's outcomes; its exit status."""
+    from laser_station.app.files import replaced
+
     csv_path = sweep.write_results(out_dir / "results.csv", keys, runs, outcomes)
     stopped = [i for i, o in enumerate(outcomes) if o.get("interrupted")]
     failed = [i for i, o in enumerate(outcomes) if o["error"] and i not in stopped]
@@ -548,7 +555,8 @@ def _study_written(args, sweep, out_dir, keys, runs, outcomes, jobs, workers, wa
              **extra, "runs": len(jobs), "failed": len(failed), "interrupted": len(stopped),
              "engine": args.engine, "workers": workers if args.engine == "local" else None,
              "graph": args.graph, "wall_time_s": wall_s, "base_scenario": base}
-    (out_dir / "study.json").write_text(json.dumps(study, indent=2) + "\n")
+    with replaced(out_dir / "study.json") as part:
+        part.write_text(json.dumps(study, indent=2) + "\n")
     if not args.quiet:
         where = f"{workers} workers" if args.engine == "local" else "dask"
         print(f"{len(jobs)} runs in {wall_s:.1f} s ({where}), {len(failed)} failed: "

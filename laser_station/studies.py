@@ -32,6 +32,7 @@ import time
 
 import numpy as np
 
+from laser_station.app.files import replaced, save_figure
 from laser_station.scenario import ScenarioError, cut_text, load_scenario, parse_override
 
 #: Summary entries left out of the table: they measure the machine, not the run; the domain
@@ -640,7 +641,7 @@ def write_results(path: Path, keys, runs, outcomes) -> Path:
     names = []
     for f in figs:
         names += [k for k in f if k not in names]
-    with Path(path).open("w", newline="") as fh:
+    with replaced(path) as part, part.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(list(keys) + names + ["error"])
         for run, f, o in zip(runs, figs, outcomes):
@@ -697,7 +698,7 @@ def percentiles(outcomes, names=None) -> list[dict]:
 
 def write_percentiles(path: Path, rows) -> Path:
     cols = ["figure", "n", "mean", "sd", "p5", "p50", "p95"]
-    with Path(path).open("w", newline="") as fh:
+    with replaced(path) as part, part.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(cols)
         for r in rows:
@@ -754,7 +755,7 @@ def plot_sweep(path: Path, axes, runs, outcomes, title: str = "") -> Path | None
             ax.set_title(f"{label}; '-': none (not de-orbited or failed)", fontsize=9)
     if title:
         fig.suptitle(title, fontsize=10)
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return Path(path)
 
@@ -790,6 +791,6 @@ def plot_montecarlo(path: Path, dists, runs, outcomes, title: str = "") -> Path:
         ax.set_visible(False)
     fig.suptitle((title + "\n" if title else "") + "lines: 5th, 50th, 95th percentile",
                  fontsize=10)
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return Path(path)

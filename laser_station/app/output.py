@@ -12,6 +12,7 @@ import sys
 
 import numpy as np
 
+from laser_station.app.files import replaced, save_figure
 from laser_station.sim.result import SimResult
 
 TIMESERIES_COLUMNS = (
@@ -49,7 +50,9 @@ def write_summary(result: SimResult, out_dir: Path) -> Path:
     for key, value in summary.items():
         if isinstance(value, float) and math.isnan(value):
             summary[key] = None
-    path.write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
+    text = json.dumps(summary, indent=2, default=_json_default) + "\n"
+    with replaced(path) as part:
+        part.write_text(text)
     return path
 
 
@@ -60,7 +63,7 @@ def write_timeseries(result: SimResult, out_dir: Path) -> Path | None:
         return None
     path = Path(out_dir) / "timeseries.csv"
     n = len(cols["t_s"])
-    with path.open("w", newline="") as fh:
+    with replaced(path) as part, part.open("w", newline="") as fh:
         w = csv.writer(fh)
         names = list(cols)  # TIMESERIES_COLUMNS for one station; per-station columns in a network
         w.writerow(names)
@@ -174,7 +177,7 @@ def _plot_altitude(plt, result: SimResult, out_dir: Path) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(loc="best")
     path = Path(out_dir) / "altitude.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 
@@ -201,7 +204,7 @@ def _plot_elevation(plt, result: SimResult, out_dir: Path) -> Path:
     axes[0, 0].set_title(f"{result.engagements} engagements, laser on "
                          f"{result.laser_on_time_s:.1f} s")
     path = Path(out_dir) / "elevation.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 
@@ -281,7 +284,7 @@ def _plot_campaign(plt, result: SimResult, out_dir: Path) -> Path:
     ax2.legend(loc="upper left", fontsize=8)
     ax2.grid(alpha=0.3)
     path = Path(out_dir) / "campaign.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 
@@ -335,7 +338,7 @@ def _plot_beam(plt, result: SimResult, out_dir: Path) -> Path:
     for ax in axes:
         ax.grid(alpha=0.3)
     path = Path(out_dir) / "beam.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 
@@ -401,7 +404,7 @@ def _plot_engagements(plt, result: SimResult, out_dir: Path) -> Path:
         if k == 0:
             ax.legend(loc="upper left", fontsize=8)
     path = Path(out_dir) / "engagements.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 
@@ -520,7 +523,7 @@ def _plot_groundtrack(plt, result: SimResult, out_dir: Path) -> Path:
                ncols=min(4, len(marks)), fontsize=9)
     fig.colorbar(track, ax=(ax, zoom), shrink=0.8, pad=0.01, label="time since epoch (h)")
     path = Path(out_dir) / "groundtrack.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 
@@ -559,7 +562,7 @@ def _plot_stations(plt, result: SimResult, out_dir: Path) -> Path:
         ax.set_xticks(x, names)
         ax.grid(axis="y", alpha=0.3)
     path = Path(out_dir) / "stations.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 

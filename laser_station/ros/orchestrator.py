@@ -211,6 +211,8 @@ class _Run:
         try:
             bag = self.out_dir / "bag" if plan.record else None
             error = self._write_results(bag, error, interrupted)
+            if error and code == EXIT_OK:  # the bag unreadable, the results not written
+                code = EXIT_FAILED
         finally:
             _restore_signals(previous_handlers)
         return RunResult(self.result, self.out_dir, bag, code, error, self.domain_id,
@@ -393,7 +395,13 @@ class _Run:
             # both (the bag alone would call any campaign cut short interrupted).
             self.result.interrupted = interrupted
             self.result.error, self.result.ros_domain_id = error, self.domain_id
-            output.write_all(self.result, self.out_dir)
+            try:
+                output.write_all(self.result, self.out_dir)
+            except OSError as exc:  # a full disk: each file is whole or absent (app.files)
+                error = error or (f"writing the results to {self.out_dir} failed "
+                                  f"({exc.strerror or exc})"
+                                  + ("; the bag holds the run (laser-station report)"
+                                     if plan.record and bag_dir.exists() else ""))
         return error
 
 
