@@ -291,6 +291,7 @@ class _Run:
         prop = by_role.get("propagator")
         connected, pids_written = False, False
         last_beat = time.monotonic()
+        warm_up = _WarmUpClock(self.launcher)
         while True:
             monitor.spin(0.05)
             if self.stop_requests:
@@ -299,6 +300,8 @@ class _Run:
                 (self.out_dir / "pids.json").write_text(json.dumps(
                     {r: p.pid for p in procs for r in p.roles}))
                 pids_written = True
+            elif not pids_written:
+                warm_up.sample()
             self._refuse_a_second_graph()
             if not connected:
                 missing = [r for r in awaited if monitor.count_publishers(role_topic(r)) == 0]
@@ -306,7 +309,8 @@ class _Run:
                     connected = True
                     # Silence counts from here: starting the processes may take long.
                     last_beat = max(last_beat, time.monotonic())
-                elif time.monotonic() - self.wall0 > plan.connect_timeout_s:
+                elif (time.monotonic() - self.wall0 - warm_up.busy_s
+                      > plan.connect_timeout_s):
                     raise RunError(f"graph not connected after {plan.connect_timeout_s:g} s: "
                                    "no " + ", ".join(f"{r} ({role_topic(r)})"
                                                      for r in missing))
@@ -403,6 +407,42 @@ class _Run:
                                   + ("; the bag holds the run (laser-station report)"
                                      if plan.record and bag_dir.exists() else ""))
         return error
+
+
+class _WarmUpClock:
+    """The wall time the node launcher spent compiling before it started the nodes.
+
+    The launcher compiles (or loads) every kernel a run calls before it forks the nodes
+    (``processes``: ``engine.warm_up``): about 11 s of CPU with an empty numba cache, several
+    times that on a loaded machine. That is not the graph failing to connect, so
+    ``--connect-timeout`` does not count it: every poll interval in which the launcher's CPU
+    time (``/proc/PID/stat``, utime + stime) grew is taken off the connection's clock. A
+    launcher that is stopped (SIGSTOP) or hangs without computing gains no CPU time, so its
+    clock runs and the connection's time still runs out.
+    """
+
+    def __init__(self, launcher) -> None:
+        self.pid = getattr(getattr(launcher, "popen", None), "pid", None)
+        self.busy_s = 0.0
+        self._last = (time.monotonic(), self._cpu_ticks())
+
+    def _cpu_ticks(self) -> int | None:
+        if self.pid is None:
+            return None
+        try:
+            with open(f"/proc/{self.pid}/stat") as fh:
+                fields = fh.read().rpartition(")")[2].split()
+            return int(fields[11]) + int(fields[12])  # utime, stime (stat fields 14, 15)
+        except (OSError, ValueError, IndexError):  # not Linux, or the launcher has ended
+            return None
+
+    def sample(self) -> None:
+        """Take the interval since the last sample off the clock if the launcher computed."""
+        now, ticks = time.monotonic(), self._cpu_ticks()
+        t0, ticks0 = self._last
+        if ticks is not None and ticks0 is not None and ticks > ticks0:
+            self.busy_s += now - t0
+        self._last = (now, ticks)
 
 
 def check_out_dir(out_dir: Path) -> None:
