@@ -439,9 +439,10 @@ def _simulate_held(args, release) -> int:
         if args.reference and scenario.atmosphere.model == "nrlmsis":
             from datetime import date, timedelta
 
+            from laser_station.physics.constants import JD_UNIX_EPOCH_day
             from laser_station.physics.frames import julian_date_from_iso
             jd = julian_date_from_iso(scenario.orbit.epoch_utc)
-            day = date(1970, 1, 1) + timedelta(days=int((jd - 2440587.5) // 1))
+            day = date(1970, 1, 1) + timedelta(days=int((jd - JD_UNIX_EPOCH_day) // 1))
             print(f"note: NRLMSIS 2.1 is tabulated in the reference mode: its daily global mean "
                   f"on {day.isoformat()} (UTC) at that day's activity, without the diurnal, "
                   "latitudinal and day-to-day variation that simulate integrates "
@@ -627,6 +628,7 @@ def _run(args) -> int:
 
 def _run_held(args) -> int:
     from laser_station.app import output
+    from laser_station.physics.constants import SECONDS_PER_DAY_s
     from laser_station.progress import PerigeeProgress
     from laser_station.ros import orchestrator
     from laser_station.ros.roles import BUILTIN_ROLES, STATION_ROLES
@@ -636,9 +638,9 @@ def _run_held(args) -> int:
     if args.record is not None and args.no_record:
         raise ScenarioError(f"--record {args.record} with --no-record; expected one of them")
     replace, extra = _replace_commands(args.replace), []
-    if not 0.0 < args.connect_timeout <= 86400.0:
+    if not 0.0 < args.connect_timeout <= SECONDS_PER_DAY_s:
         raise ScenarioError(f"--connect-timeout {args.connect_timeout:g}; expected "
-                            "0 < SECONDS <= 86400")
+                            f"0 < SECONDS <= {SECONDS_PER_DAY_s:g}")
 
     def is_force_role(role):  # neither built in nor a station's tracker or laser
         return (role not in BUILTIN_ROLES

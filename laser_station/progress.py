@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import sys
 
+from laser_station.physics.constants import SECONDS_PER_DAY_s
 from laser_station.scenario import Scenario
 
 
@@ -49,7 +50,9 @@ class PerigeeProgress:
     def status(self, t_s: float, perigee_altitude_m: float, engagements: int | None) -> str:
         """The text beside the bar."""
         def when(x_s):
-            return f"{x_s / 86400.0:.2f} d" if x_s > 2 * 86400.0 else f"{x_s / 3600.0:.2f} h"
+            if x_s > 2 * SECONDS_PER_DAY_s:
+                return f"{x_s / SECONDS_PER_DAY_s:.2f} d"
+            return f"{x_s / 3600.0:.2f} h"
         text = (f"t = {when(t_s)} of {when(self.t_max_s).replace('.00', '')}, perigee "
                 f"{perigee_altitude_m / 1e3:.1f} km (target {self.target_km:g})")
         if engagements is not None:

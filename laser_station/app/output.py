@@ -12,6 +12,7 @@ import sys
 
 import numpy as np
 
+from laser_station.physics.constants import SECONDS_PER_DAY_s
 from laser_station.sim.result import SimResult
 
 TIMESERIES_COLUMNS = (
@@ -78,14 +79,14 @@ def _column(values, n: int) -> list:
 
 
 #: A run longer than this (simulated time) is plotted against days, with the campaign plot.
-LONG_RUN_S = 86400.0
+LONG_RUN_S = SECONDS_PER_DAY_s
 
 
 def time_axis(t_s, result: SimResult) -> tuple[np.ndarray, float, str]:
     """(time in the plots' unit, seconds per unit, axis label): days for a run over two days,
     hours otherwise."""
     if result.final_t_s > 2.0 * LONG_RUN_S:
-        return np.asarray(t_s) / 86400.0, 86400.0, "time since epoch (days)"
+        return np.asarray(t_s) / SECONDS_PER_DAY_s, SECONDS_PER_DAY_s, "time since epoch (days)"
     return np.asarray(t_s) / 3600.0, 3600.0, "time since epoch (h)"
 
 
@@ -239,12 +240,12 @@ def _plot_campaign(plt, result: SimResult, out_dir: Path) -> Path:
     """``campaign.png`` (a run over a day): passes and engagements per day (every station's),
     and each station's cumulative laser delta-v against time (``campaign_series``)."""
     t_s = np.asarray(result.timeseries["t_s"], float)
-    days = max(1, int(math.ceil(result.final_t_s / 86400.0)))
+    days = max(1, int(math.ceil(result.final_t_s / SECONDS_PER_DAY_s)))
     per = campaign_series(result)
 
     def per_day(key):
         starts = np.concatenate([p[key] for p in per])
-        return np.bincount(np.floor(starts / 86400.0).astype(int), minlength=days)[:days]
+        return np.bincount(np.floor(starts / SECONDS_PER_DAY_s).astype(int), minlength=days)[:days]
 
     passes, engaged = per_day("pass_starts_s"), per_day("engagement_starts_s")
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 7.5), constrained_layout=True)
@@ -266,10 +267,10 @@ def _plot_campaign(plt, result: SimResult, out_dir: Path) -> Path:
     ax1.set_ylabel("per day")
     ax1.yaxis.get_major_locator().set_params(integer=True)
     ax1.set_title(f"{result.passes} passes, {result.engagements} engagements in "
-                  f"{result.final_t_s / 86400.0:.1f} days")
+                  f"{result.final_t_s / SECONDS_PER_DAY_s:.1f} days")
     ax1.legend(loc="upper right", fontsize=8)
     ax1.grid(axis="y", alpha=0.3)
-    t_d = t_s / 86400.0
+    t_d = t_s / SECONDS_PER_DAY_s
     scale, unit = (1.0, "m/s") if result.delta_v_laser_m_s >= 1.0 else (1e3, "mm/s")
     for p in per:
         ax2.plot(t_d, p["delta_v_m_s"] * scale, lw=1.4, drawstyle="steps-post",

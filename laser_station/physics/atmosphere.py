@@ -32,7 +32,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from laser_station.physics.constants import F_EARTH_WGS84, R_EARTH_WGS84_m
+from laser_station.physics.constants import (
+    F_EARTH_WGS84,
+    JD_UNIX_EPOCH_day,
+    R_EARTH_WGS84_m,
+    SECONDS_PER_DAY_s,
+)
 
 
 class ExponentialTable(NamedTuple):
@@ -386,7 +391,7 @@ def nrlmsis_density_kg_m3(epoch_jd_utc: float, t_s, lat_deg, lon_deg, alt_m, f10
     t, lat, lon, alt_km, f107, f107a, ap_ = (np.ravel(x)
                                              for x in (t, lat, lon, alt_km, f107, f107a, ap_))
     # Julian date -> numpy datetime64 (microseconds) on the UTC time scale.
-    unix_s = (epoch_jd_utc - 2440587.5) * 86400.0 + t
+    unix_s = (epoch_jd_utc - JD_UNIX_EPOCH_day) * SECONDS_PER_DAY_s + t
     dates = (unix_s * 1e6).astype("int64").astype("datetime64[us]")
     out = msis.calculate(dates, lon, lat, alt_km, f107s=f107, f107as=f107a,
                          aps=np.repeat(ap_[:, None], 7, axis=1), version=2.1)
@@ -426,7 +431,7 @@ class NrlmsisPoint:
         self._sw = space_weather
         # UTC seconds of the epoch since 1970, split into whole days: the day of year and the
         # seconds of day (whole seconds, as pymsis passes them) follow for any t_s.
-        self._unix0_s = (epoch_jd_utc - 2440587.5) * 86400.0
+        self._unix0_s = (epoch_jd_utc - JD_UNIX_EPOCH_day) * SECONDS_PER_DAY_s
         self._row = np.zeros((1, 14), dtype=np.float32, order="F")
         self._day = None
         if space_weather is not None:
@@ -457,12 +462,13 @@ class NrlmsisPoint:
         return float(out[0, self._rho])
 
 
-_SECONDS_PER_DAY = 86400
+_SECONDS_PER_DAY = int(SECONDS_PER_DAY_s)  # an int: the day and second counts stay ints
 
 
 def _unix_day(epoch_jd_utc: float, t_s: float = 0.0) -> int:
     """UTC day number since 1970-01-01 of ``t_s`` after the epoch (as NrlmsisPoint counts)."""
-    return math.floor((epoch_jd_utc - 2440587.5) * 86400.0 + t_s) // _SECONDS_PER_DAY
+    unix_s = (epoch_jd_utc - JD_UNIX_EPOCH_day) * SECONDS_PER_DAY_s + t_s
+    return math.floor(unix_s) // _SECONDS_PER_DAY
 
 
 def _iso_day(unix_day: int) -> str:

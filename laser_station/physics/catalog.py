@@ -37,6 +37,8 @@ import numpy as np
 from sgp4 import omm as sgp4_omm
 from sgp4.api import SGP4_ERRORS, WGS72, Satrec, jday
 
+from laser_station.physics.constants import SECONDS_PER_DAY_s
+
 __all__ = [
     "SGP4_RHO0_kg_m3",
     "SGP4_R_EARTH_m",
@@ -59,7 +61,7 @@ SGP4_RHO0_kg_m3 = 2.461e-8
 SGP4_R_EARTH_m = 6378.135e3
 
 TLE_LINE_LENGTH = 69
-_US_PER_DAY = 86_400_000_000
+_US_PER_DAY = int(SECONDS_PER_DAY_s) * 1_000_000  # an int, exact
 _JD_1949_12_31 = 2433281.5  # JD of 1949-12-31 00:00 UTC, the epoch of SGP4's day count
 # The ISO form of an element epoch is rounded to the microsecond: two epochs closer than this are
 # the same instant (a TLE epoch has 1e-8 day = 0.864 ms steps, an OMM's are microseconds).
@@ -164,7 +166,7 @@ def seconds_since_epoch_s(es: ElementSet, epoch_utc: str) -> float:
     t = _utc_datetime(epoch_utc)
     jd, fr = jday(t.year, t.month, t.day, t.hour, t.minute, t.second + t.microsecond * 1e-6)
     sat = es.satrec
-    dt_s = ((jd - sat.jdsatepoch) + (fr - sat.jdsatepochF)) * 86400.0
+    dt_s = ((jd - sat.jdsatepoch) + (fr - sat.jdsatepochF)) * SECONDS_PER_DAY_s
     return 0.0 if abs(dt_s) < _SAME_INSTANT_s else dt_s
 
 

@@ -36,6 +36,7 @@ OMEGA_EARTH_GMST_rad_s = GMST_COEFFS_s[1] / (36525.0 * 86400.0) * 2.0 * math.pi 
 SECONDS_PER_DAY_s = 86400.0
 NS_PER_S = 1_000_000_000  # integer nanoseconds per second (ROS time stamps, the lockstep)
 JD_J2000_day = 2451545.0  # Julian date of J2000.0 (2000-01-01 12:00 TT); used with UT1 in GMST
+JD_UNIX_EPOCH_day = 2440587.5  # JD of 1970-01-01 00:00 UTC, the Unix epoch (Meeus 1998, Ch. 7)
 DAYS_PER_JULIAN_CENTURY_day = 36525.0
 
 # --- Units ------------------------------------------------------------------------------------

@@ -43,14 +43,14 @@ FIG_4_8_ALTITUDE_km = 800.0
 FIG_4_8_MASS_kg = 10.0
 FIG_4_8_RADIUS_m = 0.10  # "size 10 cm" read as the radius (the thesis's "size 5 cm" is R = 5 cm)
 FIG_4_8_ENGAGEMENT_s = 600.0
-FIG_4_8_MAX_DURATION_s = 400.0 * 86400.0
+FIG_4_8_MAX_DURATION_s = 400.0 * constants.SECONDS_PER_DAY_s
 J2_WIGGLE_SAMPLES = 721  # samples of one J2-only orbit (the size of the short-period terms)
 
 # --- Reruns (Sec. "Disagreements") ------------------------------------------------------------
 CHECK_MASS_kg = 1.0  # the canonical mass unit, "1 MU equal to 1 kg (mass of the debris)"
 CHECK_ECCENTRICITY_DROPS = (0.01, 0.20)  # drag phases end at these e drops instead of 5 %
-DRAG_ONLY_MAX_DURATION_s = 30.0 * 86400.0
-DRAG_ONLY_1KG_MAX_DURATION_s = 60.0 * 86400.0
+DRAG_ONLY_MAX_DURATION_s = 30.0 * constants.SECONDS_PER_DAY_s
+DRAG_ONLY_1KG_MAX_DURATION_s = 60.0 * constants.SECONDS_PER_DAY_s
 CHECK_FIG_3_5_AT_TU = 4.0  # Fig 3.5's plotted time axis ends at 4 TU
 CHECK_FIG_3_5_CM = (1, 5)
 KING_HELE_E0 = 0.02  # King-Hele's eccentric theory shown at this e0 (same perigee) for scale

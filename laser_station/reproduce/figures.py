@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from laser_station.physics.constants import SECONDS_PER_DAY_s
 from laser_station.reproduce.formatting import fmt, fmt_g
 
 
@@ -193,7 +194,7 @@ def plot_fig_4_8(R: dict, out_dir: Path) -> str:
             ser = row[side].get("series")
             if not ser or not ser.get("t_s"):
                 continue
-            t = np.asarray(ser["t_s"]) / 86400.0
+            t = np.asarray(ser["t_s"]) / SECONDS_PER_DAY_s
             ax.plot(np.maximum(t, 1e-3), np.asarray(ser["rp_m"]) / 1e3, color=f"C{k}",
                     label=f"Cm = {row['cm_dyne_W']}")
     for ax, side in zip(axes, ("thesis algorithm", "physical simulation")):

@@ -13,6 +13,7 @@ import re
 import shlex
 import sys
 
+from laser_station.physics.constants import SECONDS_PER_DAY_s
 from laser_station.ros import contract
 from laser_station.ros.errors import RunError
 from laser_station.scenario import SECTIONS, Scenario
@@ -68,7 +69,7 @@ RECORD_MODES = ("all", "passes")
 
 def default_record(s: Scenario) -> str:
     """``--record``'s default: ``passes`` for a run longer than a day, else ``all``."""
-    return "passes" if s.stop.max_duration_s > 86400.0 else "all"
+    return "passes" if s.stop.max_duration_s > SECONDS_PER_DAY_s else "all"
 
 
 def params_for(s: Scenario, out_dir: Path, record: bool, storage: str,
