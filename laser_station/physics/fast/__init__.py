@@ -28,6 +28,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from laser_station.physics.constants import (
+    F_EARTH_WGS84,
+    J2_EARTH,
+    MU_EARTH_m3_s2,
+    OMEGA_EARTH_GMST_rad_s,
+    OMEGA_EARTH_WGS84_rad_s,
+    R_EARTH_WGS84_m,
+)
 from laser_station.physics.fast.events import (
     ALL_EVENTS,
     Event,
@@ -99,13 +107,18 @@ def warm_up() -> float:
     """
     import time
     t0 = time.perf_counter()
+    # numba compiles for the argument types, not their values: the values are the physical
+    # constants (physics/constants.py) only so that this model is a real one; the rest are round
+    # numbers of the right size.
     model = ForceModel(
-        mu_m3_s2=3.986004418e14, j2=1.0826e-3, r_earth_m=6378137.0, flattening=1 / 298.257,
-        height_on_ellipsoid=True, omega_atmosphere_rad_s=7.292115e-5,
+        mu_m3_s2=MU_EARTH_m3_s2, j2=J2_EARTH, r_earth_m=R_EARTH_WGS84_m,
+        flattening=F_EARTH_WGS84, height_on_ellipsoid=True,
+        omega_atmosphere_rad_s=OMEGA_EARTH_WGS84_rad_s,
         atm_base_altitude_m=[0.0, 1.0e5], atm_base_density_kg_m3=[1.2, 5.0e-7],
         atm_scale_height_m=[7.0e3, 6.0e3], atm_scale=1.0, ballistic_m2_kg=0.1,
         laser_gain_m_s2=np.eye(3) * 0.5, station_ecef_m=[3.2e6, 1.8e6, 5.5e6],
-        station_up_ecef=[0.43, 0.25, 0.87], theta0_rad=1.0, omega_earth_rad_s=7.29e-5,
+        station_up_ecef=[0.43, 0.25, 0.87], theta0_rad=1.0,
+        omega_earth_rad_s=OMEGA_EARTH_GMST_rad_s,
         min_elevation_rad=0.5, perigee_target_m=6.5e6)
     y = np.array([6.6e6, 0.0, 0.0, 0.0, 3.3e3, 6.9e3])
     propagate_held(y, 1.0, np.zeros(3), model)
