@@ -1,20 +1,32 @@
 """The compiled kernels (physics/fast/) against the numpy modules, and the per-step propagator.
 
+The pairs and their tolerances are the register ``fast.twins.TWINS`` (each with its reason);
+each test below draws one of its cases and checks every twin of that case (``check``):
+
 - accelerations: gravity + J2, drag (table density at the ellipsoid or sphere height, co-rotating
-  atmosphere) and laser (line of sight from ``frames``) equal the numpy modules' to 1e-12;
+  atmosphere) and laser (line of sight from ``frames``) equal the numpy modules';
 - the event functions equal ``frames.look_angles`` and ``orbits.perigee_apogee_radius_m``;
+- ``fast.look`` and ``fast.line_of_sight`` equal ``frames.look_angles``;
 - ``propagate_held`` matches universal-variable Kepler (J2 off), conserves energy up to the work
   of the held acceleration (J2 on), and is bit-for-bit repeatable.
+
+A public function of physics/fast/ that is neither a twin nor in ``twins.NO_TWIN`` (with its
+reason) fails ``test_every_public_kernel_is_registered``.
 
 Model: the thesis baseline (Karampudi 2019): 0.1 kg sphere, R = 5 cm, Cd = 2.2,
 Cm = 2e-5 N/W (2 dyne/W), I = 5e5 W/m^2 (50 W/cm^2), Vallado Table 8-4 anchored at
 1.66e-10 kg/m^3 at 222 km, station at 60 N 30 E, epsilon = 30 deg.
 """
 
+import importlib
+import inspect
 import math
+from pathlib import Path
+import pkgutil
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from numba.core.registry import CPUDispatcher
 import numpy as np
 import pytest
 from thesis_baseline import (  # test/physics/thesis_baseline.py
@@ -42,6 +54,7 @@ from laser_station.physics.constants import (
     R_EARTH_WGS84_m,
 )
 from laser_station.physics.drag import drag_acceleration_m_s2
+from laser_station.physics.fast import twins
 from laser_station.physics.frames import look_angles
 from laser_station.physics.gravity import (
     accel_gravity_m_s2,
@@ -57,9 +70,7 @@ from laser_station.physics.orbits import (
 
 MM = 1e-3
 METER = 1.0
-
-
-
+ROOT = Path(__file__).resolve().parents[2]
 
 MODEL = thesis_model()
 
@@ -92,68 +103,79 @@ def rel_err(a, b):
     return float(np.linalg.norm(np.asarray(a) - np.asarray(b)) / np.linalg.norm(b))
 
 
+# --- The register of twins (fast.twins.TWINS), case by case --------------------------------
+
+TWIN = {t.name: t for t in twins.TWINS}
+
+
+def check(case, pairs):
+    """Every twin of ``case`` in the register, and no other, holds on ``pairs`` (name ->
+    (compiled, numpy))."""
+    assert sorted(pairs) == sorted(t.name for t in twins.TWINS if t.case == case)
+    for name, (got, want) in pairs.items():
+        t = TWIN[name]
+        assert t.holds(got, want), (name, t.error(got, want), t.tolerance, t.unit, t.why)
+
+
+# The cases of the register this file draws (the rest: test/unit/test_coast_kernels.py).
+CASES = ("leo state", "gain", "band edges", "held step", "orbit of steps", "random look")
+
+
 @settings(max_examples=300, deadline=None)
 @given(y=leo_states, t_s=times, ellipsoid=st.booleans(), corotating=st.booleans())
-def test_accelerations_equal_numpy_modules(y, t_s, ellipsoid, corotating):
+def test_twins_on_leo_states(y, t_s, ellipsoid, corotating):
     omega = OMEGA_EARTH_WGS84_rad_s if corotating else 0.0
     model = thesis_model(height_on_ellipsoid=ellipsoid, omega_atmosphere_rad_s=omega)
     r, v = y[:3], y[3:]
     g, d, la = fast.accel_components(t_s, y, model, firing=True)
-
-    assert rel_err(g, accel_gravity_m_s2(r, j2_enabled=True)) < 1e-12
-
     h_m = height_above_ellipsoid_m(r) if ellipsoid else height_above_sphere_m(r)
     d_np = drag_acceleration_m_s2(r, v, ATM.density_kg_m3(h_m), CD, math.pi * RADIUS_m**2,
                                   MASS_kg, omega)
-    assert rel_err(d, d_np) < 1e-12
-    assert rel_err(fast.drag_accel_m_s2(r, v, model), d_np) < 1e-12
+    r_station_eci, _ = ROTATION.station_state_eci(SITE.r_ecef_m, t_s)
+    k = (r - r_station_eci) / np.linalg.norm(r - r_station_eci)
+    ev = fast.event_values(t_s, y, MODEL, t_timer_s=t_s + 5.0, t_end_s=t_s - 2.0)
+    look = look_angles(r, v, SITE, ROTATION, t_s)
+    rp_m, _ = perigee_apogee_radius_m(r, v)
+    check("leo state", {
+        "gravity": (g, accel_gravity_m_s2(r, j2_enabled=True)),
+        "drag": (d, d_np),
+        "drag accel": (fast.drag_accel_m_s2(r, v, model), d_np),
+        "laser": (la, laser_force_N(CM_N_PER_W, INTENSITY_W_m2, G_m2, k) / MASS_kg),
+        "event elevation": (ev[0], look.elevation_rad - EPSILON_rad),
+        "event range rate": (ev[1], look.range_rate_m_s),
+        "event perigee": (ev[3], rp_m - MODEL.perigee_target_m),
+        "perigee radius": (fast.perigee_radius_m(y, MU_EARTH_m3_s2), rp_m)})
     # Drag only removes energy from the motion relative to the air.
     v_rel = v - np.cross([0.0, 0.0, omega], r)
     assert float(np.dot(d, v_rel)) < 0.0
-
-    r_station_eci, _ = ROTATION.station_state_eci(SITE.r_ecef_m, t_s)
-    k = (r - r_station_eci) / np.linalg.norm(r - r_station_eci)
-    assert rel_err(la, laser_force_N(CM_N_PER_W, INTENSITY_W_m2, G_m2, k) / MASS_kg) < 1e-12
-
     total = fast.accel_total_m_s2(t_s, y, model, firing=True)
     np.testing.assert_allclose(total, g + d + la, rtol=0, atol=1e-15 * np.linalg.norm(g))
     g_off, _, la_off = fast.accel_components(t_s, y, model, firing=False)
     assert np.all(la_off == 0.0) and np.array_equal(g_off, g)
+    # The timers' event functions: time to the timer and past the end.
+    assert ev[2] == pytest.approx(-5.0, abs=1e-9) and ev[4] == pytest.approx(2.0, abs=1e-9)
 
 
 @settings(max_examples=100, deadline=None)
 @given(y=leo_states, t_s=times, gain=st.lists(st.floats(-1.0, 1.0), min_size=9, max_size=9))
-def test_laser_gain_matrix_orientation(y, t_s, gain):
+def test_twins_on_a_laser_gain_matrix(y, t_s, gain):
     # A non-symmetric gain tells gain @ k from gain.T @ k (physical area matrices are symmetric).
     gain_m_s2 = np.reshape(gain, (3, 3))
     model = thesis_model(laser_gain_m_s2=gain_m_s2)
     _, _, la = fast.accel_components(t_s, y, model, firing=True)
     r_station_eci, _ = ROTATION.station_state_eci(SITE.r_ecef_m, t_s)
     k = (y[:3] - r_station_eci) / np.linalg.norm(y[:3] - r_station_eci)
-    np.testing.assert_allclose(la, gain_m_s2 @ k, rtol=0, atol=1e-13)
+    check("gain", {"laser gain": (la, gain_m_s2 @ k)})
 
 
-@settings(max_examples=200, deadline=None)
-@given(y=leo_states, t_s=times)
-def test_event_functions_equal_frames_and_orbits(y, t_s):
-    g = fast.event_values(t_s, y, MODEL, t_timer_s=t_s + 5.0, t_end_s=t_s - 2.0)
-    look = look_angles(y[:3], y[3:], SITE, ROTATION, t_s)
-    assert abs(g[0] - (look.elevation_rad - EPSILON_rad)) < 1e-9
-    assert abs(g[1] - look.range_rate_m_s) < 1e-9 * max(1.0, abs(look.range_rate_m_s))
-    assert g[2] == pytest.approx(-5.0, abs=1e-9) and g[4] == pytest.approx(2.0, abs=1e-9)
-    rp_m, _ = perigee_apogee_radius_m(y[:3], y[3:])
-    assert abs(g[3] - (rp_m - MODEL.perigee_target_m)) < 1e-6 * METER
-    assert abs(fast.perigee_radius_m(y, MU_EARTH_m3_s2) - rp_m) < 1e-6 * METER
-
-
-def test_density_band_selection():
+def test_twins_at_the_band_edges():
     # Largest base <= h; the first band below the table, the last band extrapolated above it.
     def rho_at_height(h_m):
         r = np.array([0.0, 0.0, 0.0]) + (R_EARTH_WGS84_m + h_m) * np.array([1.0, 0.0, 0.0])
         return fast.density_kg_m3(r, thesis_model(height_on_ellipsoid=False))
 
     for h_m in (-5e3, 0.0, 24_999.0, 25e3, 199_999.0, 200e3, 222e3, 1000e3, 1500e3):
-        assert rho_at_height(h_m) == pytest.approx(float(ATM.density_kg_m3(h_m)), rel=1e-13)
+        check("band edges", {"density": (rho_at_height(h_m), float(ATM.density_kg_m3(h_m)))})
     assert rho_at_height(222e3) == pytest.approx(1.66e-10, rel=1e-12)  # the thesis's anchor
 
 
@@ -173,14 +195,13 @@ ZERO3 = np.zeros(3)
 
 @settings(max_examples=150, deadline=None)
 @given(y=leo_states, dt_s=st.floats(0.1, 30.0))
-def test_propagate_held_matches_kepler_over_one_step(y, dt_s):
+def test_twins_over_one_held_step(y, dt_s):
     y1 = fast.propagate_held(y, dt_s, ZERO3, KEPLER)
     r_k, v_k = kepler_propagate(y[:3], y[3:], dt_s)
-    assert np.linalg.norm(y1[:3] - r_k) < 1 * MM
-    assert np.linalg.norm(y1[3:] - v_k) < 1e-6  # m/s
+    check("held step", {"held step position": (y1[:3], r_k), "held step velocity": (y1[3:], v_k)})
 
 
-def test_propagate_held_matches_kepler_over_an_orbit_of_steps():
+def test_twins_over_an_orbit_of_held_steps():
     r0 = (R_EARTH_WGS84_m + 222e3) * unit(1.0, 0.3)
     v0 = math.sqrt(MU_EARTH_m3_s2 / np.linalg.norm(r0)) * unit(1.0 + math.pi / 2, 0.3)
     v0 = v0 + 40.0 * unit(0.4, 2.0)  # slightly eccentric
@@ -193,7 +214,7 @@ def test_propagate_held_matches_kepler_over_an_orbit_of_steps():
             y = fast.propagate_held(y, step_s, ZERO3, KEPLER)
         y = fast.propagate_held(y, period_s - n * step_s, ZERO3, KEPLER)
         r_k, _ = kepler_propagate(r0, v0, period_s)
-        assert np.linalg.norm(y[:3] - r_k) < 1 * METER
+        check("orbit of steps", {"held orbit": (y[:3], r_k)})
         # A whole orbit comes back to the start.
         assert np.linalg.norm(y[:3] - r0) < 1 * METER
 
@@ -236,23 +257,64 @@ def test_propagate_held_is_bit_identical_and_does_not_touch_its_inputs():
     assert np.linalg.norm(back[:3] - y0[:3]) < 1 * MM
 
 
-def test_compiled_look_matches_look_angles():
-    """fast.look (the step policy's geometry) equals frames.look_angles."""
-    from laser_station.physics import fast as _fast
-    site, rot, model = SITE, ROTATION, MODEL
+def test_twins_on_random_looks():
+    """fast.look (the step policy's geometry) and fast.line_of_sight (the tracker's) equal
+    frames.look_angles."""
     rng = np.random.default_rng(7)
     for _ in range(50):
         r = rng.normal(size=3)
         r *= 6.6e6 / np.linalg.norm(r)
         v = rng.normal(size=3) * 4000.0
         t = float(rng.uniform(0, 86400))
-        la = look_angles(r, v, site, rot, t)
-        el, rg, rr, vrel = _fast.look(t, np.concatenate([r, v]), model)
-        assert abs(el - la.elevation_rad) < 1e-12
-        assert abs(rg - la.range_m) < 1e-6
-        assert abs(rr - la.range_rate_m_s) < 1e-9
-        assert abs(vrel - np.linalg.norm(la.v_rel_eci_m_s)) < 1e-9
-        g = _fast.line_of_sight(t, np.concatenate([r, v]), model)
-        np.testing.assert_allclose(g[0:3], la.los_eci_m, rtol=0, atol=1e-6)
-        np.testing.assert_allclose(g[3:6], la.v_rel_eci_m_s, rtol=0, atol=1e-9)
-        assert abs(g[6] - la.elevation_rad) < 1e-12 and abs(g[8] - la.range_rate_m_s) < 1e-9
+        la = look_angles(r, v, SITE, ROTATION, t)
+        el, rg, rr, vrel = fast.look(t, np.concatenate([r, v]), MODEL)
+        g = fast.line_of_sight(t, np.concatenate([r, v]), MODEL)
+        check("random look", {
+            "look elevation": (el, la.elevation_rad), "look range": (rg, la.range_m),
+            "look range rate": (rr, la.range_rate_m_s),
+            "look |v_rel|": (vrel, np.linalg.norm(la.v_rel_eci_m_s)),
+            "line of sight los": (g[0:3], la.los_eci_m),
+            "line of sight v_rel": (g[3:6], la.v_rel_eci_m_s),
+            "line of sight elevation": (g[6], la.elevation_rad),
+            "line of sight range rate": (g[8], la.range_rate_m_s)})
+
+
+# --- The register is complete -------------------------------------------------------------
+
+def _public_functions() -> set[str]:
+    """``module.function`` of every public function of physics/fast/'s modules (compiled or
+    not), and the package's own (``warm_up``)."""
+    out = set()
+    for info in pkgutil.iter_modules(fast.__path__):
+        mod = importlib.import_module(f"{fast.__name__}.{info.name}")
+        for name, obj in vars(mod).items():
+            if name.startswith("_") or getattr(obj, "__module__", None) != mod.__name__:
+                continue
+            if isinstance(obj, CPUDispatcher) or inspect.isfunction(obj):
+                out.add(f"{info.name}.{name}")
+    out |= {n for n in fast.__all__ if inspect.isfunction(getattr(fast, n))
+            and getattr(fast, n).__module__ == fast.__name__}
+    return out
+
+
+def test_every_public_kernel_is_registered():
+    """A public function of physics/fast/ is a twin in the register or has its reason there."""
+    public = _public_functions()
+    assert {"forces.accel_components", "stepping.plan_coast", "forces.rhs", "warm_up"} <= public
+    kernels = {t.kernel for t in twins.TWINS}
+    missing = public - kernels - set(twins.NO_TWIN)
+    assert not missing, f"add to fast/twins.py (TWINS or NO_TWIN): {sorted(missing)}"
+    stale = (kernels | set(twins.NO_TWIN)) - public
+    assert not stale, f"no such public function of physics/fast/: {sorted(stale)}"
+    assert not kernels & set(twins.NO_TWIN)
+    for name, (why, test) in twins.NO_TWIN.items():
+        assert why and (ROOT / test).is_file(), (name, test)
+
+
+def test_every_twin_is_drawn_by_a_cross_check():
+    """Each twin's case is one this file draws (``check`` holds its names to the register) or
+    the coast runs' (test/unit/test_coast_kernels.py); each has a reason and a measure."""
+    assert {t.case for t in twins.TWINS} == set(CASES) | {"coast runs"}
+    assert len(TWIN) == len(twins.TWINS)
+    for t in twins.TWINS:
+        assert t.measure in ("relative", "norm", "max") and t.why and t.tolerance >= 0.0, t

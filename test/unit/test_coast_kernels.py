@@ -7,11 +7,13 @@ along the step), and a run past 2^53 ns (104 days), where the step's end time is
 integer division that a compiled float division would not always reproduce.
 """
 
+import importlib
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from laser_station.physics.fast import twins
 from laser_station.scenario import load_scenario
 from laser_station.sim import engine, stepping
 
@@ -59,11 +61,18 @@ def test_compiled_coast_steps_equal_the_python_ones(case, monkeypatch):
         assert fast.final_t_s * 1e9 > 2 ** 53
 
 
-def test_the_compiled_path_is_the_one_taken(monkeypatch):
-    """A test of two paths that are the same path cannot fail: the coast kernel runs."""
+# The register's twins of these runs (fast/twins.py): each compiled function, bit for bit.
+COAST = [t for t in twins.TWINS if t.case == "coast runs"]
+
+
+@pytest.mark.parametrize("twin", COAST, ids=[t.name for t in COAST])
+def test_the_compiled_path_is_the_one_taken(twin, monkeypatch):
+    """A test of two paths that are the same path cannot fail: each coast kernel runs."""
+    assert twin.tolerance == 0.0  # the runs above compare bits
     calls = []
-    from laser_station.physics.fast import stepping
-    real = stepping.plan_coast
-    monkeypatch.setattr(stepping, "plan_coast", lambda *a: calls.append(1) or real(*a))
+    module, name = twin.kernel.split(".")
+    mod = importlib.import_module(f"laser_station.physics.fast.{module}")
+    real = getattr(mod, name)
+    monkeypatch.setattr(mod, name, lambda *a: calls.append(1) or real(*a))
     r = engine.simulate(load_scenario(DEFAULT), record=False)
     assert 0 < len(calls) < r.sim_steps  # the firing steps stay in Python

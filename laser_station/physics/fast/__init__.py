@@ -3,7 +3,8 @@
 The numpy modules (``gravity``, ``atmosphere``, ``drag``, ``laser``, ``frames``) are the readable
 statement of the physics; this package repeats the same formulas in scalar form compiled with
 numba (``@njit(cache=True)``), so that no Python runs per integrator step. A test
-(``test/physics/test_fast_crosscheck.py``) checks the two against each other on random states.
+(``test/physics/test_fast_crosscheck.py``) checks the two against each other on random states,
+pair by pair as the register ``twins`` lists them (a new public kernel goes there).
 
 Modules, each with the physics and sources of what it holds:
 
@@ -17,6 +18,8 @@ Modules, each with the physics and sources of what it holds:
 - ``geometry``: :func:`look`, :func:`line_of_sight`, :func:`perigee_radius_m`;
 - ``events``: the event functions and their location, :func:`integrate_segment` (the reference
   integrator), :class:`SegmentResult`, :class:`Event`.
+- ``twins``: the register of numpy/numba twins (``TWINS``) and of the public functions with
+  none (``NO_TWIN``), with tolerances and reasons.
 
 Import from the package (``from laser_station.physics import fast``): ``__all__`` below is its
 API. :func:`warm_up` calls every public wrapper once, which compiles (or loads) every kernel; it
