@@ -1,14 +1,16 @@
 """The events step policy against the reference mode (issue 11).
 
-A subset of bench/bench_accuracy.py, the located events, the holds, and the growth of the step
-far from every station."""
+The verification cases are the data file test/data/engine_cases.yaml (its header has the
+fields, the rule and the source of the references), which bench/bench_accuracy.py reads too;
+this suite runs the cases marked ``suite``. Beside them: the located events, the holds, and the
+growth of the step far from every station."""
 
-import importlib.util
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from laser_station.physics import fast
 from laser_station.scenario import load_scenario
@@ -16,19 +18,47 @@ from laser_station.sim import assembly, engine
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT = ROOT / "config" / "default.yaml"
-_spec = importlib.util.spec_from_file_location("bench_accuracy",
-                                               ROOT / "bench" / "bench_accuracy.py")
-bench = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(bench)
+CASES_FILE = ROOT / "test" / "data" / "engine_cases.yaml"
+_FILE = yaml.safe_load(CASES_FILE.read_text())
+SUITE = [c for c in _FILE["cases"] if c["suite"]]
 
 
-@pytest.mark.parametrize("k", [0, 1, 3, 7])
-def test_stepping_agrees_with_the_reference(k):
-    """De-orbit time within 0.1 % (final perigee within 100 m without a de-orbit) and equal
-    engagement counts; case 0 is the ill-conditioned one (20 % off with fixed steps)."""
-    name, sets = bench.cases(8)[k]
-    r = bench.compare(sets)
-    assert r["ok"], (name, r)
+def test_the_data_file_holds_the_suite_and_bench_cases():
+    """Every case has its fields (the bench runs them all); the ill-conditioned one is in the
+    suite."""
+    cases = _FILE["cases"]
+    assert len(cases) >= 20 and cases[0]["name"].startswith("ill-conditioned") and SUITE
+    for c in cases:
+        assert set(c) == {"name", "overrides", "suite", "reference", "tolerance", "source"}, c
+        ref = c["reference"]
+        assert (ref["deorbit_time_s"] is not None) == ref["deorbited"], c["name"]
+        assert c["tolerance"]["deorbit_rtol"] > 0.0 and c["tolerance"]["perigee_atol_m"] > 0.0
+
+
+@pytest.mark.parametrize("case", SUITE, ids=[c["name"] for c in SUITE])
+def test_stepping_agrees_with_the_reference(case):
+    """By the data file's rule and tolerances: de-orbit time within 0.1 % (final perigee within
+    100 m without a de-orbit) and equal engagement counts, against the reference mode run
+    afresh; case 0 is the ill-conditioned one (20 % off with fixed steps). The fresh reference
+    gives the file's figures (to its ``reproduce`` bounds)."""
+    sets, tol = case["overrides"], case["tolerance"]
+    step = engine.simulate(load_scenario(DEFAULT, sets + ["integrator.policy=events"]),
+                           record=False)
+    ref = engine.simulate_reference(load_scenario(DEFAULT, sets))
+    assert step.deorbited == ref.deorbited and step.engagements == ref.engagements, case["name"]
+    if step.deorbited:
+        assert abs(step.deorbit_time_s / ref.deorbit_time_s - 1.0) <= tol["deorbit_rtol"]
+    else:
+        perigee_m = (step.final_perigee_altitude_km - ref.final_perigee_altitude_km) * 1e3
+        assert abs(perigee_m) <= tol["perigee_atol_m"]
+    want, rep = case["reference"], _FILE["reproduce"]
+    assert (ref.deorbited, ref.engagements) == (want["deorbited"], want["engagements"])
+    if want["deorbited"]:
+        assert ref.deorbit_time_s == pytest.approx(want["deorbit_time_s"],
+                                                   rel=rep["deorbit_rtol"])
+    else:
+        assert abs(ref.final_perigee_altitude_km - want["final_perigee_altitude_km"]) * 1e3 \
+            <= rep["perigee_atol_m"]
 
 
 def test_engagements_start_and_end_where_the_reference_says():
