@@ -12,6 +12,7 @@ import sys
 
 import numpy as np
 
+from laser_station.sim.ledger import in_view
 from laser_station.sim.result import SimResult
 
 TIMESERIES_COLUMNS = (
@@ -229,7 +230,7 @@ def campaign_series(result: SimResult) -> list[dict]:
     for st, sfx in zip(station_series(result), _suffixes(sc)):
         force = np.asarray(cols[f"laser_force_N{sfx}"])
         out.append({"name": st["name"],
-                    "pass_starts_s": t[_rising_edges(st["geometric"] >= st["eps_deg"])],
+                    "pass_starts_s": t[_rising_edges(in_view(st["geometric"], st["eps_deg"]))],
                     "engagement_starts_s": t[_rising_edges(st["firing"])],
                     "delta_v_m_s": np.cumsum(force * dt / mass_kg)})
     return out

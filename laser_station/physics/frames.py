@@ -616,6 +616,44 @@ def look_angles(r_eci_m, v_eci_m_s, site: Site, rotation: EarthRotation, t_s) ->
     )
 
 
+def los_elevation_rad(rotation: EarthRotation, up_ecef, t_s: float, los_eci_m) -> float:
+    """Elevation (rad) of a line of sight above a station's geodetic horizon, at one time.
+
+    Parameters
+    ----------
+    rotation : EarthRotation
+        Earth rotation since the scenario epoch.
+    up_ecef : (3,) array_like
+        The station's geodetic up (a unit vector, ecef).
+    t_s : float, s
+        Time since the epoch.
+    los_eci_m : (3,) array_like, m
+        Target minus station position, eci.
+
+    Returns
+    -------
+    float, rad
+        ``asin(u_eci . los / |los|)``, u_eci = R_eci_from_ecef(theta(t)) up_ecef: the elevation
+        ``look_angles`` gives as ``atan2(up, hypot(east, north))`` (a test holds them equal),
+        in the scalar operations of the compiled tracker's (``fast.line_of_sight``); NaN for a
+        non-finite line of sight (no track).
+
+    Notes
+    -----
+    One formula for every elevation read from a line of sight (the pulsed laser's, the
+    replayed recording's series), so that they are the tracker's numbers.
+    """
+    th = float(rotation.angle_rad(t_s))
+    c, s = math.cos(th), math.sin(th)
+    ux, uy, uz = float(up_ecef[0]), float(up_ecef[1]), float(up_ecef[2])
+    x, y, z = float(los_eci_m[0]), float(los_eci_m[1]), float(los_eci_m[2])
+    sin_el = ((c * ux - s * uy) * x + (s * ux + c * uy) * y + uz * z) / math.sqrt(
+        x * x + y * y + z * z)
+    if sin_el != sin_el:
+        return math.nan
+    return math.asin(max(-1.0, min(1.0, sin_el)))
+
+
 def ecef_to_geodetic_bowring(x_m: float, y_m: float, z_m: float) -> tuple[float, float, float]:
     """Geodetic latitude (rad), longitude (rad) and height (m) of one point, in closed form.
 

@@ -27,6 +27,7 @@ from rosbags.typesys import Stores, get_typestore
 import yaml
 
 from laser_station.physics.constants import NS_PER_S
+from laser_station.physics.frames import los_elevation_rad
 from laser_station.ros import contract
 from laser_station.scenario import Scenario, cut_text, load_scenario
 from laser_station.sim import assembly
@@ -337,17 +338,14 @@ def _series(s: Scenario, stamps, states, tracks, laser_f, drag_f, beams=None) ->
     rec = StepRecorder(names, s.output.decimate_s, s.output.max_rows)
     if not stamps:
         return rec
-    t_s = np.array(stamps, dtype=np.float64) / NS_PER_S
     nan3, zero = np.full(3, np.nan), np.zeros(3)
     per_station = []
     for view, trk in zip(s.station_views(), tracks):
-        los = np.array([trk.get(t, (nan3, nan3))[0] for t in stamps]).T  # (3, N)
-        up = assembly.site(view).up_ecef
-        up_eci = assembly.earth_rotation(view).ecef_to_eci(
-            np.repeat(up[:, None], len(stamps), 1), t_s)
-        range_m = np.linalg.norm(los, axis=0)
-        with np.errstate(invalid="ignore"):
-            el = np.arcsin(np.clip(np.sum(up_eci * los, axis=0) / range_m, -1.0, 1.0))
+        los = [trk.get(t, (nan3, nan3))[0] for t in stamps]
+        up, rotation = assembly.site(view).up_ecef, assembly.earth_rotation(view)
+        # The tracker's elevation from its line of sight, by the one formula (NaN: no track).
+        el = [los_elevation_rad(rotation, up, t_ns / NS_PER_S, k) for t_ns, k in zip(stamps, los)]
+        range_m = np.linalg.norm(np.array(los).T, axis=0)
         per_station.append((assembly.make_tracker(view), el, range_m))
     orbit = assembly.make_orbit_stepper(s)
     for k, t_ns in enumerate(stamps):

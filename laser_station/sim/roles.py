@@ -26,7 +26,11 @@ import numpy as np
 from laser_station.physics import fast
 from laser_station.physics.atmosphere import NrlmsisPoint, SpaceWeather
 from laser_station.physics.engagement import EngagementPolicy
-from laser_station.physics.frames import EarthRotation, ecef_to_geodetic_bowring
+from laser_station.physics.frames import (
+    EarthRotation,
+    ecef_to_geodetic_bowring,
+    los_elevation_rad,
+)
 from laser_station.physics.laser import laser_force_N
 from laser_station.physics.pulsed import PulsedLaser, TargetHeat
 from laser_station.sim.ledger import in_view, perigee_altitude_m
@@ -58,6 +62,19 @@ class Track(NamedTuple):
     elevation_rad: float
     range_m: float
     range_rate_m_s: float
+
+    @classmethod
+    def received(cls, t_s: float, los_eci_m: np.ndarray, v_rel_eci_m_s: np.ndarray) -> Track:
+        """The track a laser node receives: the tracker's :func:`~laser_station.sim.ledger.in_view`
+        as the wire carries it (a NaN line of sight: not in view); no elevation or range."""
+        visible = bool((los_eci_m == los_eci_m).all())
+        return cls(t_s, visible, los_eci_m, v_rel_eci_m_s, math.nan, math.nan,
+                   range_rate_m_s(los_eci_m, v_rel_eci_m_s) if visible else math.nan)
+
+    def in_view(self) -> bool:
+        """The tracker's :func:`~laser_station.sim.ledger.in_view`, as the laser controllers
+        read it: reported visible, with a finite line of sight."""
+        return bool(self.visible) and bool(np.all(np.isfinite(self.los_eci_m)))
 
 
 _NAN3 = np.full(3, np.nan)
@@ -111,7 +128,7 @@ class LaserController:
         Only the track is used: ``visible`` from its (non-NaN) line of sight, approaching from
         the range rate that the line of sight and the relative velocity give.
         """
-        visible = bool(track.visible) and bool(np.all(np.isfinite(track.los_eci_m)))
+        visible = track.in_view()
         approaching = visible and range_rate_m_s(track.los_eci_m, track.v_rel_eci_m_s) < 0.0
         firing = self.policy.update(track.t_s, visible, approaching, perigee_reached)
         if not firing:
@@ -142,19 +159,6 @@ class Beam(NamedTuple):
     coupling_N_per_W: float
     heating_power_W: float
     temperature_K: float
-
-
-def los_elevation_rad(rotation: EarthRotation, up_ecef: np.ndarray, t_s: float,
-                      los_eci_m: np.ndarray) -> float:
-    """Elevation (rad) of the line of sight ``los_eci_m`` (3,) eci above the geodetic horizon
-    of the station whose geodetic up is ``up_ecef`` (3,), at ``t_s`` (s): asin(u_eci . k)."""
-    th = float(rotation.angle_rad(t_s))
-    c, s = math.cos(th), math.sin(th)
-    ux, uy, uz = float(up_ecef[0]), float(up_ecef[1]), float(up_ecef[2])
-    x, y, z = float(los_eci_m[0]), float(los_eci_m[1]), float(los_eci_m[2])
-    sin_el = ((c * ux - s * uy) * x + (s * ux + c * uy) * y + uz * z) / math.sqrt(
-        x * x + y * y + z * z)
-    return math.asin(max(-1.0, min(1.0, sin_el)))
 
 
 @dataclass
@@ -204,7 +208,7 @@ class PulsedLimits:
         los = fast.line_of_sight(t_s, y, self.model)[0:3]
         z = float(np.linalg.norm(los))
         el = los_elevation_rad(self.rotation, self.up_ecef, t_s, los)
-        if el < self.model.min_elevation_rad:
+        if not in_view(el, self.model.min_elevation_rad):
             # Not visible, no fire: a step that sets lands on epsilon (and the air mass of
             # Kasten & Young holds above the horizon only).
             return [-1.0] if beam is None else [-1.0, -1.0]
@@ -230,7 +234,7 @@ class PulsedLimits:
         los = fast.line_of_sight(t_s, y, self.model)[0:3]
         z = float(np.linalg.norm(los))
         el = los_elevation_rad(self.rotation, self.up_ecef, t_s, los)
-        if not el >= self.model.min_elevation_rad:
+        if not in_view(el, self.model.min_elevation_rad):
             return None
         fig = self.laser.at(z, el)
         return (self.laser.repetition_rate_Hz * fig.coupling_N_s_J
@@ -289,7 +293,7 @@ class PulsedLaserController:
         if self._t_s is not None:
             self.heat.advance(t - self._t_s, self._power_W)
         self._t_s = t
-        visible = bool(track.visible) and bool(np.all(np.isfinite(track.los_eci_m)))
+        visible = track.in_view()
         approaching = visible and range_rate_m_s(track.los_eci_m, track.v_rel_eci_m_s) < 0.0
         fig = None
         allowed = False

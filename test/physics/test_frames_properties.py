@@ -314,6 +314,28 @@ def test_look_angles_recover_a_constructed_direction(lat, lon, alt, jd, t_s, az,
     np.testing.assert_array_equal(look.v_rel_eci_m_s, -v_site_eci)
 
 
+@SETTINGS
+@given(
+    lat_st, lon_st, st.floats(-100.0, 5000.0), jd_st, t_st,
+    st.floats(0.0, 2 * math.pi, exclude_max=True), st.floats(-1.55, 1.55), st.floats(1e3, 4e7),
+)
+def test_elevation_from_a_line_of_sight_is_look_angles_elevation(lat, lon, alt, jd, t_s, az, el,
+                                                                   range_m):
+    """frames.los_elevation_rad (the pulsed laser's and the replay's) equals look_angles'.
+
+    asin(u . k) against atan2(up, horizontal): one angle, rounding apart; asin's slope
+    1 / cos(el) is at most 50 here (el <= 1.55 rad), so 1e-9 rad (1 mm at 1000 km) is far
+    above the rounding and far below a wrong up vector (a degree, or the geocentric
+    instead of the geodetic vertical: up to 0.19 deg)."""
+    site = frames.Site(lat, lon, alt)
+    rotation = frames.EarthRotation(jd)
+    r_eci = _target_from_look(site, rotation, t_s, az, el, range_m)
+    look = frames.look_angles(r_eci, np.zeros(3), site, rotation, t_s)
+    got = frames.los_elevation_rad(rotation, site.up_ecef, t_s, look.los_eci_m)
+    assert abs(got - look.elevation_rad) < 1e-9
+    assert math.isnan(frames.los_elevation_rad(rotation, site.up_ecef, t_s, np.full(3, np.nan)))
+
+
 def test_cardinal_directions():
     site = frames.Site.from_degrees(10.0, 20.0, 0.0)
     rotation = frames.EarthRotation(2460754.5)

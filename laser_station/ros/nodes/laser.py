@@ -18,13 +18,12 @@ its publisher, the field and the value: the tracker is named, not this node.
 
 from diagnostic_msgs.msg import DiagnosticStatus
 
-from laser_station.physics import fast
-from laser_station.physics.constants import MU_EARTH_m3_s2
 from laser_station.ros import contract, convert
 from laser_station.ros.nodes.base import EXIT_REFUSED, ScenarioNode, exit_process, spin_node
 from laser_station.sim import assembly
+from laser_station.sim.ledger import perigee_altitude_m, perigee_reached
 from laser_station.sim.pairing import StampPairing
-from laser_station.sim.roles import Track, range_rate_m_s
+from laser_station.sim.roles import Track
 
 _TRACK, _STATE = 0, 1
 
@@ -40,7 +39,9 @@ class LaserNode(ScenarioNode):
         at each warm :meth:`reset`)."""
         s = self.scenario()
         self.laser = assembly.make_laser(s)
-        self.perigee_target_m = assembly.perigee_target_m(s)
+        # The stop rule as the time master's ledger has it (its model's mu and Earth).
+        self.model = assembly.force_model(s)
+        self.target_altitude_m = assembly.perigee_target_m(s) - self.model.r_earth_m
         self.track_sub = self.sub(contract.TRACK, self.on_track)
         self.state_sub = self.sub(contract.STATE, self.on_state)
         self.force_pub = self.pub(contract.LASER_FORCE)
@@ -94,10 +95,8 @@ class LaserNode(ScenarioNode):
                 self.force_pub.publish(self._msg)
             return
         (los, vrel), y = pair
-        visible = bool((los == los).all())  # NaN line of sight: no track
-        track = Track(t_ns / convert.NS_PER_S, visible, los, vrel, float("nan"), float("nan"),
-                      range_rate_m_s(los, vrel) if visible else float("nan"))
-        reached = fast.perigee_radius_m(y, MU_EARTH_m3_s2) <= self.perigee_target_m
+        track = Track.received(t_ns / convert.NS_PER_S, los, vrel)
+        reached = perigee_reached(perigee_altitude_m(y, self.model), self.target_altitude_m)
         f, firing = self.laser.command(track, perigee_reached=reached)
         values = {}
         if self.pulsed:
