@@ -13,14 +13,13 @@ import time
 import numpy as np
 import pytest
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from std_msgs.msg import Header, String
 
 from laser_station.physics.constants import NS_PER_S
 from laser_station.ros import contract, convert
 from laser_station.ros.domain_lock import claim_domain_id
-from laser_station.ros.nodes.base import EXIT_FAILED, EXIT_REFUSED
+from laser_station.ros.nodes.base import EXIT_FAILED, EXIT_REFUSED, PrivateNode
 from laser_station.ros.nodes.drag import DragNode
 from laser_station.ros.nodes.laser import LaserNode
 from laser_station.ros.nodes.propagator import PropagatorNode
@@ -44,17 +43,16 @@ def _state_at(t_s: float) -> np.ndarray:
 
 
 class Harness:
-    """A private context with one executor, a probe node and helpers to publish and wait."""
+    """The base's :class:`PrivateNode` (a private context with one executor, no signal
+    handlers) as the probe, the nodes under test added to its executor, and helpers to
+    publish and wait."""
 
     def __init__(self, tmp_path, monkeypatch):
         monkeypatch.setenv("ROS_LOG_DIR", str(tmp_path / "log"))
         self.domain_id, self._lock = claim_domain_id()
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=self.domain_id,
-                   signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.probe = rclpy.create_node("probe", context=self.context)
-        self.executor.add_node(self.probe)
+        self._private = PrivateNode("probe", self.domain_id)
+        self.context, self.executor = self._private.context, self._private.executor
+        self.probe = self._private.node
         self.nodes = []
         self.received: dict[str, list] = {}
 
@@ -90,9 +88,7 @@ class Harness:
         for node in self.nodes:
             node.on_shutdown()
             node.destroy_node()
-        self.probe.destroy_node()
-        self.executor.shutdown()
-        rclpy.shutdown(context=self.context)
+        self._private.close()
         if self._lock is not None:
             self._lock.close()
 

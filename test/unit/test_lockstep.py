@@ -205,22 +205,21 @@ def test_figures_round_trip_through_the_summary_json():
     assert r.summary()["deorbit_time_s"] is None and r.summary()["passes"] == 4
 
 
-def test_engine_counts_equal_the_laser_policy_on_the_default_scenario():
-    """The Ledger's engagements and passes are the policy's on a normal run (one definition)."""
+def test_engine_counts_equal_the_laser_policy_on_the_default_scenario(monkeypatch):
+    """The Ledger's engagements and passes are the policy's on a normal run (one definition):
+    the engine's own loop (``engine.simulate``), its roles kept to read the policy after."""
     s = load_scenario(None, ["laser.max_engagements_per_pass=3", "laser.engagement_gap_s=5",
-                             "laser.min_elevation_deg=10", "laser.coupling_N_per_W=2e-6"])
-    roles = assembly.build_roles(s)
-    tm = TimeMaster(roles.orbit_stepper, assembly.initial_state(s),
-                    round(s.stop.max_duration_s * NS_PER_S))
-    while not tm.final and tm.t_s < 20000.0:
-        y = tm.y
-        track = roles.tracker.track(tm.t_s, y[:3], y[3:])
-        f_l, _ = roles.laser.command(track, perigee_reached=tm.reached)
-        tm.advance({"laser": f_l, "drag": roles.drag.force(tm.t_s, y[:3], y[3:])}, ["laser"])
-    fig = tm.figures()
+                             "laser.min_elevation_deg=10", "laser.coupling_N_per_W=2e-6",
+                             "stop.max_duration_s=20000"])
+    made = []
+    monkeypatch.setattr(engine, "build_roles",
+                        lambda sc: made.append(assembly.build_roles(sc)) or made[-1])
+    fig = engine.simulate(s, record=False)
+    assert len(made) == 1
+    policy = made[0].laser.policy
     assert fig.engagements >= 3 and fig.passes >= 2
-    assert fig.engagements == roles.laser.policy.engagements
-    assert fig.passes == roles.laser.policy.passes
+    assert fig.engagements == policy.engagements
+    assert fig.passes == policy.passes
 
 
 class _NanStepper:
