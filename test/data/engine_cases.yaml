@@ -12,9 +12,10 @@
 #
 # reproduce: how closely the reference mode run afresh gives each case's reference figures
 # (the test suite checks it): its de-orbit time within deorbit_rtol, or, without a de-orbit,
-# its final perigee within perigee_atol_m. Measured: changing the debris mass by 1e-12 (relative; last bits, as another
-# CPU's libm would) moved the suite cases' reference de-orbit times by at most 1.5e-10 and
-# their final perigees by at most 2.4e-7 m; the bounds are 600 and 4000 times that.
+# its final perigee within perigee_atol_m. Measured: changing the debris mass by 1e-12
+# (relative; last bits, as another CPU's libm would) moved the suite cases' reference de-orbit
+# times by at most 1.5e-10 and their final perigees by at most 2.4e-7 m; the bounds are 600
+# and 4000 times that.
 #
 # The overrides were drawn by bench/bench_accuracy.py's draw_cases (seed 11; case 0 the
 # ill-conditioned one of issue 11: no J2, Cm = 5 dyne/W, where a step that could not land on
