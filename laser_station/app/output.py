@@ -14,6 +14,7 @@ import numpy as np
 
 from laser_station.app.files import replaced, save_figure
 from laser_station.physics.constants import SECONDS_PER_DAY_s
+from laser_station.sim.ledger import in_view
 from laser_station.sim.result import SimResult
 
 TIMESERIES_COLUMNS = (
@@ -233,7 +234,7 @@ def campaign_series(result: SimResult) -> list[dict]:
     for st, sfx in zip(station_series(result), _suffixes(sc)):
         force = np.asarray(cols[f"laser_force_N{sfx}"])
         out.append({"name": st["name"],
-                    "pass_starts_s": t[_rising_edges(st["geometric"] >= st["eps_deg"])],
+                    "pass_starts_s": t[_rising_edges(in_view(st["geometric"], st["eps_deg"]))],
                     "engagement_starts_s": t[_rising_edges(st["firing"])],
                     "delta_v_m_s": np.cumsum(force * dt / mass_kg)})
     return out
