@@ -145,6 +145,117 @@ def _first_crossing(which, side_new, k0, t, h, y, F, ytmp, P, o):
 
 
 @njit(cache=True)
+def _start_sides(t, y, P, n_st, length, last_event, last_direction, last_stations):
+    """Signs of the state events at the start of a segment: (sides, side_p).
+
+    sides[j, 0] is station j's elevation, sides[j, 1] its range rate, side_p the perigee's.
+    The event that ended the previous segment takes the side it crossed to (its value there
+    is ~0 and could round to either side).
+    """
+    sides = np.zeros((n_st, 2), dtype=np.int64)
+    for j in range(n_st):
+        sides[j, 0] = _side(0, _g_state(0, t, y, P, j * length))
+        sides[j, 1] = _side(1, _g_state(1, t, y, P, j * length))
+    side_p = _side(3, _g_state(3, t, y, P, 0))
+    if last_event == 1 or last_event == 2:
+        for j in range(n_st):
+            if (last_stations >> j) & 1:
+                sides[j, last_event - 1] = 1 if last_direction > 0 else -1
+    elif last_event == 4:
+        side_p = 1 if last_direction > 0 else -1
+    return sides, side_p
+
+
+@njit(cache=True)
+def _look_ahead(t, y, P, n_st, length, sides, h):
+    """The step ``h`` (s), shortened by the elevation look-ahead.
+
+    Below epsilon, the line of sight cannot climb faster than |v_rel| / range + omega_E, so
+    no step may jump over a whole pass (of any station).
+    """
+    for j in range(n_st):
+        if sides[j, 0] < 0:
+            o = j * length
+            sin_el, rng, _, vrel = look_kernel(t, y, P, o)
+            gap = math.sin(P[o + I_MIN_EL]) - sin_el
+            if gap > 0.0:
+                h_look = gap / (vrel / rng + P[I_OMEGA_E])
+                h = min(h, max(h_look, _ELEVATION_MIN_STEP_s))
+    return h
+
+
+@njit(cache=True)
+def _first_event(t, y, t_new, y_new, h_try, P, fire, a_held, K, F, ytmp, ftmp, mask, n_st,
+                 length, check_bands, sides, side_p, xbs):
+    """The first event inside the accepted step from (t, y) to (t_new, y_new).
+
+    Returns (first, first_station, x_first, side_p): the event (a state event index,
+    ``_BAND_EDGE``, or -1 for none), its station, the fraction of the step at which it falls
+    and the perigee's side. ``xbs[j, i]`` gets station j's crossing of event i (2.0: none).
+    The dense output (F) is made on the first crossing.
+    """
+    # State events: the earliest sign change in the enabled set (each station's elevation
+    # and range rate in station order, then the perigee; the first of equal times wins).
+    first = -1
+    first_station = 0
+    x_first = 2.0
+    have_dense = False
+    for j in range(n_st):
+        for i in (0, 1):
+            xbs[j, i] = 2.0
+            if (mask & (1 << i)) == 0:
+                continue
+            side_new = _side(i, _g_state(i, t_new, y_new, P, j * length))
+            if side_new == sides[j, i]:
+                continue
+            if not have_dense:
+                make_dense(t, y, t_new, y_new, h_try, P, fire, a_held, K, F, ytmp, ftmp)
+                have_dense = True
+            xb = _first_crossing(i, side_new, 0, t, h_try, y, F, ytmp, P, j * length)
+            xbs[j, i] = xb
+            if xb < x_first:
+                x_first = xb
+                first = i
+                first_station = j
+    if (mask & 8) != 0:
+        side_new = _side(3, _g_state(3, t_new, y_new, P, 0))
+        if side_new > 0:
+            side_p = side_new
+        elif side_new != side_p:
+            if not have_dense:
+                make_dense(t, y, t_new, y_new, h_try, P, fire, a_held, K, F, ytmp, ftmp)
+                have_dense = True
+            xb = _first_crossing(3, side_new, 0, t, h_try, y, F, ytmp, P, 0)
+            if xb < x_first:
+                x_first = xb
+                first = 3
+    # Density band edges: the table's density and its slope jump there, which no step may
+    # straddle (stepping across them costs metres after a few orbits at rtol 1e-10).
+    if check_bands:
+        k0 = band(height_m(y[0], y[1], y[2], P), P)
+        if band(height_m(y_new[0], y_new[1], y_new[2], P), P) != k0:
+            if not have_dense:
+                make_dense(t, y, t_new, y_new, h_try, P, fire, a_held, K, F, ytmp, ftmp)
+                have_dense = True
+            xb = _first_crossing(_BAND_EDGE, 0, k0, t, h_try, y, F, ytmp, P, 0)
+            if xb < x_first:
+                x_first = xb
+                first = _BAND_EDGE
+    return first, first_station, x_first, side_p
+
+
+@njit(cache=True)
+def _tied_stations(xbs, sides, first, first_station, x_first, n_st):
+    """Bit mask of the stations whose event ``first`` falls at ``x_first`` from the same side
+    as ``first_station``'s (identical event functions, e.g. co-sited stations)."""
+    tied = 0
+    for j in range(n_st):
+        if xbs[j, first] == x_first and sides[j, first] == sides[first_station, first]:
+            tied |= 1 << j
+    return tied
+
+
+@njit(cache=True)
 def _integrate_segment_kernel(t0, y0, t_end, t_timer, fire, h0, rtol, atol_m, P, mask,
                               last_event, last_direction, last_stations, max_steps):
     """Adaptive DOP853 of every force from t0 to the first event; see ``integrate_segment``.
@@ -179,20 +290,8 @@ def _integrate_segment_kernel(t0, y0, t_end, t_timer, fire, h0, rtol, atol_m, P,
         if t0 >= t_stop:
             return t, y, stop_event, 1, 0, h0, 0, 0, 0
         return t, y, 0, 0, 0, h0, 0, 0, 3
-    # Signs of the state events at the start: sides[j, 0] station j's elevation, sides[j, 1]
-    # its range rate, side_p the perigee. The event that ended the previous segment takes the
-    # side it crossed to (its value there is ~0 and could round to either side).
-    sides = np.zeros((n_st, 2), dtype=np.int64)
-    for j in range(n_st):
-        sides[j, 0] = _side(0, _g_state(0, t, y, P, j * length))
-        sides[j, 1] = _side(1, _g_state(1, t, y, P, j * length))
-    side_p = _side(3, _g_state(3, t, y, P, 0))
-    if last_event == 1 or last_event == 2:
-        for j in range(n_st):
-            if (last_stations >> j) & 1:
-                sides[j, last_event - 1] = 1 if last_direction > 0 else -1
-    elif last_event == 4:
-        side_p = 1 if last_direction > 0 else -1
+    sides, side_p = _start_sides(t, y, P, n_st, length, last_event, last_direction,
+                                 last_stations)
     xbs = np.empty((n_st, 2))
     check_bands = P[I_BALLISTIC] != 0.0 and P[I_NATM] > 1.0
     rhs(MODE_FULL, t, y, P, fire, a_held, K[0])
@@ -204,17 +303,8 @@ def _integrate_segment_kernel(t0, y0, t_end, t_timer, fire, h0, rtol, atol_m, P,
     while True:
         if steps >= max_steps:
             return t, y, 0, 0, 0, h, steps, rejects, 1
-        # Elevation look-ahead: below epsilon, the line of sight cannot climb faster than
-        # |v_rel| / range + omega_E, so no step may jump over a whole pass (of any station).
-        if (mask & 1) != 0:
-            for j in range(n_st):
-                if sides[j, 0] < 0:
-                    o = j * length
-                    sin_el, rng, _, vrel = look_kernel(t, y, P, o)
-                    gap = math.sin(P[o + I_MIN_EL]) - sin_el
-                    if gap > 0.0:
-                        h_look = gap / (vrel / rng + P[I_OMEGA_E])
-                        h = min(h, max(h_look, _ELEVATION_MIN_STEP_s))
+        if (mask & 1) != 0:  # no step may jump over a whole pass
+            h = _look_ahead(t, y, P, n_st, length, sides, h)
         last = t + 1.01 * h >= t_stop
         h_try = t_stop - t if last else h
         err = dop853_step(MODE_FULL, t, y, h_try, P, fire, a_held, n, NY, K, y_new, ytmp,
@@ -231,53 +321,10 @@ def _integrate_segment_kernel(t0, y0, t_end, t_timer, fire, h0, rtol, atol_m, P,
             continue
         steps += 1
         t_new = t_stop if last else t + h_try
-        # State events: the earliest sign change in the enabled set (each station's elevation
-        # and range rate in station order, then the perigee; the first of equal times wins).
-        first = -1
-        first_station = 0
-        x_first = 2.0
-        have_dense = False
-        for j in range(n_st):
-            for i in (0, 1):
-                xbs[j, i] = 2.0
-                if (mask & (1 << i)) == 0:
-                    continue
-                side_new = _side(i, _g_state(i, t_new, y_new, P, j * length))
-                if side_new == sides[j, i]:
-                    continue
-                if not have_dense:
-                    make_dense(t, y, t_new, y_new, h_try, P, fire, a_held, K, F, ytmp, ftmp)
-                    have_dense = True
-                xb = _first_crossing(i, side_new, 0, t, h_try, y, F, ytmp, P, j * length)
-                xbs[j, i] = xb
-                if xb < x_first:
-                    x_first = xb
-                    first = i
-                    first_station = j
-        if (mask & 8) != 0:
-            side_new = _side(3, _g_state(3, t_new, y_new, P, 0))
-            if side_new > 0:
-                side_p = side_new
-            elif side_new != side_p:
-                if not have_dense:
-                    make_dense(t, y, t_new, y_new, h_try, P, fire, a_held, K, F, ytmp, ftmp)
-                    have_dense = True
-                xb = _first_crossing(3, side_new, 0, t, h_try, y, F, ytmp, P, 0)
-                if xb < x_first:
-                    x_first = xb
-                    first = 3
-        # Density band edges: the table's density and its slope jump there, which no step may
-        # straddle (stepping across them costs metres after a few orbits at rtol 1e-10).
-        if check_bands:
-            k0 = band(height_m(y[0], y[1], y[2], P), P)
-            if band(height_m(y_new[0], y_new[1], y_new[2], P), P) != k0:
-                if not have_dense:
-                    make_dense(t, y, t_new, y_new, h_try, P, fire, a_held, K, F, ytmp, ftmp)
-                    have_dense = True
-                xb = _first_crossing(_BAND_EDGE, 0, k0, t, h_try, y, F, ytmp, P, 0)
-                if xb < x_first:
-                    x_first = xb
-                    first = _BAND_EDGE
+        # The earliest state event or density band edge inside the step, if any.
+        first, first_station, x_first, side_p = _first_event(
+            t, y, t_new, y_new, h_try, P, fire, a_held, K, F, ytmp, ftmp, mask, n_st, length,
+            check_bands, sides, side_p, xbs)
         if first >= 0:
             # Re-step from the start of the step to the event (a shorter step than the one just
             # accepted, so within the tolerance), for an 8th-order state at the event.
@@ -295,10 +342,7 @@ def _integrate_segment_kernel(t0, y0, t_end, t_timer, fire, h0, rtol, atol_m, P,
                 continue
             if first == 3:
                 return t + h_ev, y_new, 4, -side_p, 0, h_try * fac, steps, rejects, 0
-            tied = 0
-            for j in range(n_st):
-                if xbs[j, first] == x_first and sides[j, first] == sides[first_station, first]:
-                    tied |= 1 << j
+            tied = _tied_stations(xbs, sides, first, first_station, x_first, n_st)
             direction = -sides[first_station, first]
             return t + h_ev, y_new, first + 1, direction, tied, h_try * fac, steps, rejects, 0
         t = t_new
