@@ -1,7 +1,8 @@
 """Import boundaries of the layout (docs/design.md, "Where things are"; house style, section 1).
 
 - No module of laser_station outside ``laser_station/ros/`` imports rclpy, rosidl or a
-  ``*_msgs`` package; ``laser_station/cli.py`` enters ros/ only inside functions.
+  ``*_msgs`` package; the command line (``laser_station/cli.py`` and the commands' bodies,
+  ``laser_station/commands/``) enters ros/ only inside functions.
 - ``laser_station/physics/`` imports neither ``laser_station.sim``, ``laser_station.app``,
   ``laser_station.ros``, the scenario nor rosbags: formulas only.
 - ``laser_station/sim/`` (the engine) imports neither ``laser_station.ros`` nor
@@ -60,7 +61,8 @@ def test_layout_found():
     for needed in ("laser_station.physics.fast", "laser_station.sim.engine",
                    "laser_station.sim.lockstep", "laser_station.app.output",
                    "laser_station.ros.nodes.propagator",
-                   "laser_station.thesis.baseline", "laser_station.reproduce"):
+                   "laser_station.thesis.baseline", "laser_station.reproduce",
+                   "laser_station.commands.graph"):
         assert needed in names, needed
     assert len(OUTSIDE_ROS) >= 25, OUTSIDE_ROS
 
@@ -70,6 +72,9 @@ def test_no_ros_import_outside_ros(path):
     top_only = path.name == "cli.py"  # the command line enters ros/ inside its functions
     bad = [(line, n) for line, n in _imports(path, top_only)
            if _is_ros(n) or (top_only and n.startswith("laser_station.ros"))]
+    if path.relative_to(PKG).parts[0] == "commands":  # and so do the commands' bodies
+        bad += [(line, n) for line, n in _imports(path, top_level_only=True)
+                if n.startswith("laser_station.ros")]
     assert not bad, f"{path.relative_to(PKG)} imports ROS: {bad}"
 
 

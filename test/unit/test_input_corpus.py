@@ -23,6 +23,7 @@ import re
 import pytest
 
 from laser_station import cli, studies
+from laser_station.commands import common
 from laser_station.physics.catalog import tle_checksum
 from laser_station.scenario import MAX_STATIONS
 from laser_station.sim import engine
@@ -638,7 +639,7 @@ def stubbed(monkeypatch):
     parser = cli.build_parser()  # 6 ms to build; parse_args leaves it as it was
     monkeypatch.setattr(cli, "build_parser", lambda: parser)
     monkeypatch.setattr(engine, "simulate", short)
-    monkeypatch.setattr(cli, "_write_results", lambda result, out_dir: {})
+    monkeypatch.setattr(common, "write_results", lambda result, out_dir: {})
     monkeypatch.setattr(studies, "run_study", started)
     monkeypatch.setattr(orchestrator, "run", started)
 
