@@ -25,3 +25,10 @@ def wrap_two_pi(angle_rad):
     """Wrap to [0, 2 pi); np.mod alone can round a tiny negative angle up to exactly 2 pi."""
     wrapped = np.mod(angle_rad, TWO_PI)
     return np.where(wrapped >= TWO_PI, 0.0, wrapped)
+
+
+def frozen(values, factor: float = 1.0) -> np.ndarray:
+    """``values`` as a float64 ndarray times ``factor``, read-only (a table's columns)."""
+    out = np.asarray(values, dtype=np.float64) * factor
+    out.setflags(write=False)
+    return out

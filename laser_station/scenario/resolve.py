@@ -106,8 +106,8 @@ def resolve_space_weather(s: Scenario) -> Scenario:
     at = s.atmosphere
     if at.model != "nrlmsis" or at.space_weather_file is None:
         return s
-    from laser_station.physics.atmosphere import SpaceWeatherError, read_space_weather_csv
     from laser_station.physics.frames import julian_date_from_iso
+    from laser_station.physics.nrlmsis import SpaceWeatherError, read_space_weather_csv
 
     path = str(Path(at.space_weather_file).expanduser().absolute())
     where = f"atmosphere.space_weather_file = {at.space_weather_file!r}"

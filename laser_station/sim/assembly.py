@@ -14,11 +14,7 @@ import math
 import numpy as np
 
 from laser_station.physics import ablation, catalog, fast
-from laser_station.physics.atmosphere import (
-    PiecewiseExponentialAtmosphere,
-    nrlmsis_exponential_table,
-    read_space_weather_csv,
-)
+from laser_station.physics.atmosphere import PiecewiseExponentialAtmosphere
 from laser_station.physics.constants import (
     F_EARTH_WGS84,
     J2_EARTH,
@@ -37,6 +33,7 @@ from laser_station.physics.laser import (
     average_intensity_from_pulses_W_m2,
     mean_projected_area_m2,
 )
+from laser_station.physics.nrlmsis import nrlmsis_exponential_table, read_space_weather_csv
 from laser_station.physics.orbits import Elements, elements_to_state
 from laser_station.physics.pulsed import PulsedLaser, TargetHeat
 from laser_station.scenario import Scenario, ScenarioError
@@ -138,7 +135,7 @@ def atmosphere_table(s: Scenario):
     ``nrlmsis``: NRLMSIS 2.1's daily global mean on the epoch's UTC day at that day's
     activity (the constants, or ``atmosphere.space_weather_file``'s values for the epoch day,
     held for the whole run), tabulated
-    (:func:`~laser_station.physics.atmosphere.nrlmsis_exponential_table`); the compiled
+    (:func:`~laser_station.physics.nrlmsis.nrlmsis_exponential_table`); the compiled
     kernels (reference mode, numerical passes) integrate drag with it, while the stepping
     engine and the drag node call NRLMSIS itself, day by day (:func:`make_drag`).
     """

@@ -24,10 +24,10 @@ from typing import NamedTuple
 import numpy as np
 
 from laser_station.physics import fast
-from laser_station.physics.atmosphere import NrlmsisPoint, SpaceWeather
 from laser_station.physics.engagement import EngagementPolicy
 from laser_station.physics.frames import EarthRotation, ecef_to_geodetic_bowring
 from laser_station.physics.laser import laser_force_N
+from laser_station.physics.nrlmsis import NrlmsisPoint, SpaceWeather
 from laser_station.physics.pulsed import PulsedLaser, TargetHeat
 from laser_station.sim.ledger import in_view, perigee_altitude_m
 from laser_station.sim.stepping import StepPolicy
@@ -328,7 +328,7 @@ class DragModel:
 @dataclass
 class MsisDragModel:
     """Atmospheric drag with the NRLMSIS 2.1 density at the debris' geodetic position and UTC
-    time (``atmosphere.nrlmsis_density_kg_m3``), the co-rotating formula of ``drag.py``.
+    time (``nrlmsis.nrlmsis_density_kg_m3``), the co-rotating formula of ``drag.py``.
 
     Python per step (NRLMSIS's compiled routine through ``NrlmsisPoint``, Bowring's closed-form
     geodetic position): the stepping engine and the drag node use it; the compiled kernels

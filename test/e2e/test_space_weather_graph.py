@@ -4,8 +4,8 @@ from pathlib import Path
 
 import pytest
 
-from laser_station.physics.atmosphere import read_space_weather_csv
 from laser_station.physics.frames import julian_date_from_iso
+from laser_station.physics.nrlmsis import read_space_weather_csv
 from laser_station.ros import orchestrator
 from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario

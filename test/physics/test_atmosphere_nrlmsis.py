@@ -7,11 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from laser_station.physics.atmosphere import (
-    PiecewiseExponentialAtmosphere,
-    nrlmsis_density_kg_m3,
-)
+from laser_station.physics.atmosphere import PiecewiseExponentialAtmosphere
 from laser_station.physics.frames import julian_date_from_iso
+from laser_station.physics.nrlmsis import nrlmsis_density_kg_m3
 from laser_station.scenario import load_scenario
 from laser_station.sim import assembly, engine
 from laser_station.sim.roles import MsisDragModel
@@ -94,7 +92,7 @@ def test_higher_solar_activity_brings_the_debris_down_sooner():
 def test_point_evaluator_equals_pymsis_calculate():
     """NrlmsisPoint calls NRLMSIS's compiled routine itself: the same numbers as pymsis's
     calculate (one float32 input row either way)."""
-    from laser_station.physics.atmosphere import NrlmsisPoint
+    from laser_station.physics.nrlmsis import NrlmsisPoint
     jd = julian_date_from_iso("2025-06-01T12:00:00Z")
     point = NrlmsisPoint(jd, 130.0, 140.0, 9.0)
     rng = np.random.default_rng(7)

@@ -1,7 +1,7 @@
 """NRLMSIS 2.1 tabulated for the compiled kernels: the table against the model it stands for.
 
 ``atmosphere.model: nrlmsis`` gives the reference mode and the numerical pass predictor a
-piecewise-exponential table of NRLMSIS's daily global mean (physics/atmosphere.py
+piecewise-exponential table of NRLMSIS's daily global mean (physics/nrlmsis.py
 ``nrlmsis_exponential_table``); the stepping engine calls NRLMSIS at the debris. These tests
 hold the table to the global mean, bound its error along an orbit by NRLMSIS's own diurnal and
 latitudinal spread, and bound the reference's de-orbit time by the per-orbit density ratio.
@@ -20,16 +20,18 @@ import pytest
 from laser_station.app.passes import predict
 from laser_station.physics import fast
 from laser_station.physics.atmosphere import (
-    NRLMSIS_TABLE_ALTITUDE_m,
     PiecewiseExponentialAtmosphere,
-    _global_mean,
     height_above_ellipsoid_m,
+)
+from laser_station.physics.constants import MU_EARTH_m3_s2
+from laser_station.physics.frames import julian_date_from_iso
+from laser_station.physics.nrlmsis import (
+    NRLMSIS_TABLE_ALTITUDE_m,
+    _global_mean,
     nrlmsis_density_kg_m3,
     nrlmsis_exponential_table,
     nrlmsis_global_mean_density_kg_m3,
 )
-from laser_station.physics.constants import MU_EARTH_m3_s2
-from laser_station.physics.frames import julian_date_from_iso
 from laser_station.scenario import load_scenario, with_overrides
 from laser_station.sim import assembly, engine
 

@@ -15,13 +15,13 @@ import warnings
 import numpy as np
 import pytest
 
-from laser_station.physics.atmosphere import (
+from laser_station.physics.frames import julian_date_from_iso
+from laser_station.physics.nrlmsis import (
     NrlmsisPoint,
     SpaceWeatherError,
     nrlmsis_density_kg_m3,
     read_space_weather_csv,
 )
-from laser_station.physics.frames import julian_date_from_iso
 from laser_station.scenario import ScenarioError, load_scenario
 from laser_station.sim import assembly, engine
 
