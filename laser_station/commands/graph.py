@@ -84,7 +84,8 @@ def node(args) -> int:
 
     from laser_station.app import output
     from laser_station.ros import roles as ros_roles
-    from laser_station.ros.nodes.base import END_WITH_RUN_VAR, write_params_file
+    from laser_station.ros.nodes.base import END_WITH_RUN_VAR
+    from laser_station.ros.params_file import write_params_file
     from laser_station.ros.processes import node_env
 
     scenario = load_scenario(args.scenario, args.overrides)

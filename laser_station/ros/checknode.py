@@ -363,7 +363,7 @@ def check(role: str, command: str | None, s: Scenario, *, domain_id: int | None 
 def _check_in(work: Path, role: str, command: str | None, s: Scenario, domain_id: int,
               timeout_s: float, start_timeout_s: float, log) -> list[str]:
     """:func:`check`'s body, in the folder ``work``."""
-    from laser_station.ros.nodes.base import write_params_file
+    from laser_station.ros.params_file import write_params_file
     params_file = work / "params.yaml"
     extra = [] if role in SUPPORTED else [f"{role}/force"]
     write_params_file(params_file, s, roles.params_for(s, work, False, "mcap", extra))

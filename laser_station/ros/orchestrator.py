@@ -39,7 +39,8 @@ from laser_station.ros.errors import (
     RunError,
 )
 from laser_station.ros.monitor import Monitor
-from laser_station.ros.nodes.base import WATCH_PARENT_VAR, write_params_file
+from laser_station.ros.nodes.base import WATCH_PARENT_VAR
+from laser_station.ros.params_file import write_params_file
 from laser_station.ros.processes import (
     CommandProcess,
     ForkedNode,

@@ -203,7 +203,7 @@ def test_silent_node_is_named_within_seconds(tmp_path, cli, silence):
 
 def test_external_role_started_by_hand(tmp_path, free_domain_id):
     """--external tracker: the orchestrator waits for a tracker it did not start."""
-    from laser_station.ros.nodes.base import write_params_file
+    from laser_station.ros.params_file import write_params_file
     s = load_scenario(DEFAULT, SHORT)
     params = tmp_path / "tracker_params.yaml"
     write_params_file(params, s, {"tracker": (tuple(s.to_dict()), {})})

@@ -3,7 +3,7 @@
 Scenario keys become ROS parameters with the same dotted names (``laser.min_elevation_deg``),
 declared from the one schema with a description (unit included) and a range. A null scenario
 value travels as NaN (ROS parameters have no null). Parameter files use the
-``node_name: ros__parameters:`` layout (see :func:`write_params_file`).
+``node_name: ros__parameters:`` layout (written by ``ros/params_file.py``).
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from rclpy.node import Node
 import yaml
 
 from laser_station.ros import contract
+from laser_station.ros.params_file import to_param as _to_param
 from laser_station.scenario import NULL_WITH_CATALOG, SECTIONS, Scenario, build_scenario
 
 # Exit status of a node process: 0 finished, 1 failed, 3 refused a peer's message.
@@ -58,54 +59,6 @@ def _descriptor(f, section: str) -> ParameterDescriptor:
     elif m["kind"] == "int" and lo is not None and hi is not None:
         d.integer_range = [IntegerRange(from_value=int(lo), to_value=int(hi), step=1)]
     return d
-
-
-def _to_param(value, kind):
-    if value is None:
-        # ROS parameters have no null: NaN for numbers, "" for text (the schema reads both
-        # back as null), so a key keeps its type whether or not a scenario sets it.
-        return "" if kind in ("str", "datetime", "tle", "path") else math.nan
-    if kind == "float":
-        return float(value)
-    return value
-
-
-def scenario_parameters(s: Scenario, sections) -> dict:
-    """{section: {key: ROS parameter value}} for the given sections, and ``stations``: the
-    network as YAML text ("" without one; ROS parameters hold no list of mappings)."""
-    out = {"stations": yaml.safe_dump(s.to_dict()["stations"]) if s.is_network else ""}
-    for section in sections:
-        body = {}
-        for f in fields(SECTIONS[section]):
-            body[f.name] = _to_param(getattr(getattr(s, section), f.name), f.metadata["kind"])
-        out[section] = body
-    return out
-
-
-def write_params_file(path, s: Scenario, nodes: dict) -> None:
-    """Write a ROS 2 parameter file: ``{node_name: {ros__parameters: ...}}``.
-
-    Parameters
-    ----------
-    path : path-like
-    s : Scenario
-    nodes : {node_name: (sections, extra_parameters_dict) or (sections, extra, scenario)}
-        A third item is the node's own scenario (a station's one-station view).
-    """
-    doc = {}
-    for name, (sections, extra, *own) in nodes.items():
-        params = scenario_parameters(own[0] if own else s, sections)
-        params.update(extra or {})
-        doc[name] = {"ros__parameters": params}
-    with open(path, "w") as fh:
-        yaml.dump(doc, fh, Dumper=_NoAliasDumper, sort_keys=False)
-
-
-class _NoAliasDumper(yaml.SafeDumper):
-    """rcl's parameter-file parser refuses YAML aliases: write every value out."""
-
-    def ignore_aliases(self, data):
-        return True
 
 
 class ScenarioNode(Node):
