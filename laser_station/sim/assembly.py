@@ -174,14 +174,24 @@ def earth_rotation(s: Scenario) -> EarthRotation:
     return EarthRotation(julian_date_from_iso(s.orbit.epoch_utc))
 
 
-def force_model(s: Scenario) -> fast.ForceModel:
-    """The compiled force model's parameters for this scenario."""
+def station_geometry(s: Scenario) -> fast.StationGeometry:
+    """The station's own part of the force model: its site, epsilon and laser gain Cm I G / m
+    (m/s^2 along the unit line of sight)."""
     st = site(s)
+    gain = (s.laser.coupling_N_per_W * laser_intensity_W_m2(s) / s.debris.mass_kg
+            * area_matrix_m2(s))
+    return fast.StationGeometry(laser_gain_m_s2=gain,
+                                station_ecef_m=np.asarray(st.r_ecef_m, float),
+                                station_up_ecef=np.asarray(st.up_ecef, float),
+                                min_elevation_rad=math.radians(s.laser.min_elevation_deg))
+
+
+def force_model(s: Scenario) -> fast.ForceModel:
+    """The compiled force model's parameters for this scenario (at its station)."""
     rot = earth_rotation(s)
     h0, rho0, hs, scale = atmosphere_table(s)
     drag_on = s.atmosphere.model != "none"
-    gain = (s.laser.coupling_N_per_W * laser_intensity_W_m2(s) / s.debris.mass_kg
-            * area_matrix_m2(s))
+    station = station_geometry(s)
     return fast.ForceModel(
         mu_m3_s2=MU_EARTH_m3_s2,
         j2=J2_EARTH if s.gravity.j2 else 0.0,
@@ -193,12 +203,12 @@ def force_model(s: Scenario) -> fast.ForceModel:
         atm_scale=scale,
         ballistic_m2_kg=(s.debris.drag_coefficient * drag_area_m2(s) / s.debris.mass_kg
                          if drag_on else 0.0),
-        laser_gain_m_s2=gain,
-        station_ecef_m=np.asarray(st.r_ecef_m, float),
-        station_up_ecef=np.asarray(st.up_ecef, float),
+        laser_gain_m_s2=station.laser_gain_m_s2,
+        station_ecef_m=station.station_ecef_m,
+        station_up_ecef=station.station_up_ecef,
         theta0_rad=float(rot.theta0_rad),
         omega_earth_rad_s=OMEGA_EARTH_GMST_rad_s,
-        min_elevation_rad=math.radians(s.laser.min_elevation_deg),
+        min_elevation_rad=station.min_elevation_rad,
         perigee_target_m=perigee_target_m(s),
     )
 
@@ -352,8 +362,9 @@ def make_orbit_stepper(s: Scenario, models: list | None = None) -> OrbitStepper:
                         drag_rtol=it.drag_rtol, timers=timers, pulsed=pulsed)
     # The hold of the events policy: each station's geometry with the target's G / m as gain.
     gains = [area_matrix_m2(view) / s.debris.mass_kg for view in s.station_views()]
-    hold = fast.StationNetwork(tuple(dataclasses.replace(m, laser_gain_m_s2=g)
-                                     for m, g in zip(models, gains)))
+    hold = fast.StationNetwork(tuple(
+        m.at_station(dataclasses.replace(m.station, laser_gain_m_s2=g))
+        for m, g in zip(models, gains)))
     return OrbitStepper(models[0], s.debris.mass_kg, models[0].perigee_target_m, policy,
                       hold_network=hold.packed, gain_m2_kg=gains)
 

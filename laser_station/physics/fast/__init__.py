@@ -8,7 +8,8 @@ pair by pair as the register ``twins`` lists them (a new public kernel goes ther
 
 Modules, each with the physics and sources of what it holds:
 
-- ``model``: :class:`ForceModel`, the packed parameter layout the kernels read, status codes;
+- ``model``: :class:`ForceModel` (a :class:`StationGeometry` with the common model), the
+  packed parameter layout the kernels read, status codes;
   :class:`StationNetwork` (several stations' models for the reference integrator) and
   :func:`state_size` (its state's length);
 - ``forces``: gravity (+ J2), density table, co-rotating drag, station position, laser recoil,
@@ -67,6 +68,7 @@ from laser_station.physics.fast.model import (
     STATUS_OK,
     STATUS_STEP_UNDERFLOW,
     ForceModel,
+    StationGeometry,
     StationNetwork,
     state_size,
 )
@@ -83,6 +85,7 @@ __all__ = [
     "STATUS_OK",
     "STATUS_STEP_UNDERFLOW",
     "SegmentResult",
+    "StationGeometry",
     "StationNetwork",
     "accel_components",
     "accel_total_m_s2",

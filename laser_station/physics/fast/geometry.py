@@ -97,7 +97,7 @@ def look(t_s: float, y: np.ndarray, model: ForceModel) -> tuple[float, float, fl
     The compiled form of ``frames.look_angles`` for the station in ``model`` (a test checks
     them against each other); the step policy calls it every step.
     """
-    sin_el, rng, rr, vrel = look_kernel(float(t_s), y, model._packed, 0)
+    sin_el, rng, rr, vrel = look_kernel(float(t_s), y, model.packed, 0)
     return math.asin(min(1.0, max(-1.0, sin_el))), rng, rr, vrel
 
 
@@ -117,5 +117,5 @@ def line_of_sight(t_s: float, y: np.ndarray, model: ForceModel) -> np.ndarray:
     tracker calls it every step.
     """
     out = np.empty(9)
-    _line_of_sight(float(t_s), y, model._packed, out)
+    _line_of_sight(float(t_s), y, model.packed, out)
     return out

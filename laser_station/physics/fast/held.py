@@ -100,7 +100,7 @@ def propagate_held(y0: np.ndarray, dt_s: float, a_held_m_s2: np.ndarray,
     inputs give bit-identical outputs. Pass float64 arrays to avoid conversions.
     """
     return _propagate_held_kernel(y0, dt_s, a_held_m_s2,
-                                  model._packed if isinstance(model, ForceModel) else model)
+                                  model.packed if isinstance(model, ForceModel) else model)
 
 
 def propagate_held_los(t0_s: float, y0: np.ndarray, dt_s: float, hold: np.ndarray,

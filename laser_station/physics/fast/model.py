@@ -16,7 +16,7 @@ imports its layout from here.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
@@ -40,8 +40,8 @@ I_NATM = 27
 I_ATM = 28  # then N base altitudes, N base densities, N scale heights
 N_HEADER = 28
 
-# The entries a station owns (its site, epsilon and laser gain); every other entry (the Earth,
-# the debris, the atmosphere, the stop rule) is common to a network's stations.
+# The entries a station owns (its site, epsilon and laser gain: StationGeometry); every other
+# entry (the Earth, the debris, the atmosphere, the stop rule) is common to a network's stations.
 _STATION_FIELDS = ("laser_gain_m_s2", "station_ecef_m", "station_up_ecef", "min_elevation_rad")
 
 # The reference integrator's state: position (3), velocity (3) and the laser delta-v of the
@@ -72,6 +72,34 @@ STATUS_MESSAGES = {
 
 
 # --- The parameters ---------------------------------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class StationGeometry:
+    """What a station owns in a force model: its site, its epsilon and its laser's gain.
+
+    A :class:`ForceModel` is the common model (the Earth, the debris, the atmosphere, the stop
+    rule) at one station: ``model.station`` is this part, ``model.at_station(g)`` the same
+    model at another station. A network (:class:`StationNetwork`) is one model per station,
+    equal in everything but this.
+
+    Parameters
+    ----------
+    laser_gain_m_s2 : (3, 3) array_like, m/s^2
+        Cm I G / m: laser acceleration = gain @ k (or G / m, m^2/kg, in the events policy's
+        hold, which scales it by the pulse train's force per unit area).
+    station_ecef_m : (3,) array_like, m
+        Station position, ecef.
+    station_up_ecef : (3,) array_like
+        Station zenith (geodetic up) unit vector, ecef.
+    min_elevation_rad : float, rad
+        Laser minimum elevation epsilon.
+    """
+
+    laser_gain_m_s2: np.ndarray
+    station_ecef_m: np.ndarray
+    station_up_ecef: np.ndarray
+    min_elevation_rad: float
+
 
 @dataclass(frozen=True, eq=False)
 class ForceModel:
@@ -190,6 +218,15 @@ class ForceModel:
     def packed(self) -> np.ndarray:
         """All parameters in one read-only float64 array (the kernels' argument)."""
         return self._packed
+
+    @property
+    def station(self) -> StationGeometry:
+        """This model's station: its site, epsilon and laser gain."""
+        return StationGeometry(**{name: getattr(self, name) for name in _STATION_FIELDS})
+
+    def at_station(self, station: StationGeometry) -> "ForceModel":
+        """The same model (Earth, debris, atmosphere, stop rule) at ``station``."""
+        return replace(self, **{name: getattr(station, name) for name in _STATION_FIELDS})
 
 
 @dataclass(frozen=True, eq=False)
