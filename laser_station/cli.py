@@ -6,24 +6,28 @@ stop signals while a command starts and calls the command's body in ``laser_stat
 
 from __future__ import annotations
 
-import argparse
-import contextlib
-import logging
-from pathlib import Path
 import signal
 import sys
 
 #: The signals that stop a command (Ctrl-C, ``kill``, a closed terminal).
 HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 #: This process is the command (``laser-station``, ``python -m laser_station.cli``): the stop
-#: signals are held back from here, through the imports below (numpy, numba and rclpy broke
-#: off inside theirs: a traceback, a Ctrl-C swallowed, or Python's flag of an unhandled
-#: Ctrl-C left set, exit -2 after "interrupted"), until :func:`main` lets them through where
-#: the command handles them. A program that imports this module is left as it is.
-if Path(sys.argv[0]).name in ("laser-station", "cli.py"):
+#: signals are held back from here, before any other import (numpy, numba and rclpy broke off
+#: inside theirs: a traceback, a Ctrl-C swallowed, or Python's flag of an unhandled Ctrl-C left
+#: set, exit -2 after "interrupted"; on a loaded machine a Ctrl-C 0.25 s in still came during
+#: the standard library's ``import logging`` below), until :func:`main` lets them through where
+#: the command handles them. Before this line only Python's own start-up runs (its ``site``,
+#: the ROS wheels' bootstrap): a Ctrl-C there is Python's own KeyboardInterrupt. A program that
+#: imports this module is left as it is.
+if sys.argv[0].rpartition("/")[2] in ("laser-station", "cli.py"):
     signal.pthread_sigmask(signal.SIG_BLOCK, HELD_SIGNALS)
 
 # After the signals are held (E402):
+import argparse  # noqa: E402
+import contextlib  # noqa: E402
+import logging  # noqa: E402
+from pathlib import Path  # noqa: E402
+
 from laser_station.commands import common, graph, simulate, study, tables  # noqa: E402
 from laser_station.commands.common import (  # noqa: E402
     EXIT_FAILED,

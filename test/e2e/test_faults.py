@@ -252,18 +252,34 @@ def test_a_replace_command_ends_with_a_sigkilled_orchestrator(tmp_path, cli):
     assert not [r for r, p in pids.items() if _alive(p)], "outlived their orchestrator"
 
 
+def _holds_sigint(pid: int) -> bool:
+    """The process's main thread blocks SIGINT (/proc/PID/status SigBlk)."""
+    with open(f"/proc/{pid}/status") as fh:
+        for line in fh:
+            if line.startswith("SigBlk:"):
+                return bool(int(line.split()[1], 16) >> (signal.SIGINT - 1) & 1)
+    return False
+
+
 def test_ctrl_c_while_the_command_starts_is_clean():
-    """Ctrl-C 0.25-0.8 s into `run` (rclpy importing, starting) or `simulate`: it broke off
+    """Ctrl-C 0-0.8 s into `run` (rclpy importing, starting) or `simulate`: it broke off
     inside the imports with a KeyboardInterrupt traceback, or with rclpy's "The C extension
     ... isn't present" (exit 1). Now `run` holds the signal back until the orchestrator
     catches it and stops (exit 130, nothing on stderr with --quiet); `simulate` says
-    "interrupted" in one line (exit 130)."""
-    for cmd, delays in ((["run", str(DEFAULT), "--quiet", "--no-record"], (0.25, 0.5, 0.8)),
-                        (["simulate", str(DEFAULT), "--quiet"], (0.3, 0.6))):
+    "interrupted" in one line (exit 130). The delays count from the moment the command holds
+    the signals (its first statement): what runs before it is Python's own start-up, where a
+    Ctrl-C is Python's KeyboardInterrupt (on a loaded machine that start-up alone took longer
+    than 0.25 s, and the signal then came during `import logging`)."""
+    for cmd, delays in ((["run", str(DEFAULT), "--quiet", "--no-record"], (0.0, 0.25, 0.5, 0.8)),
+                        (["simulate", str(DEFAULT), "--quiet"], (0.0, 0.3, 0.6))):
         for delay in delays:
             p = subprocess.Popen([sys.executable, "-m", "laser_station.cli", *cmd], cwd=ROOT,
                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                  env=dict(os.environ, PYTHONUNBUFFERED="1"))
+            end = time.monotonic() + 60
+            while not _holds_sigint(p.pid):
+                assert p.poll() is None and time.monotonic() < end, (cmd[0], "never held")
+                time.sleep(0.002)
             time.sleep(delay)
             p.send_signal(signal.SIGINT)
             _, err = p.communicate(timeout=60)
