@@ -1,4 +1,5 @@
-"""Writing a run's results: ``summary.json``, ``timeseries.csv`` and PNG plots."""
+"""Writing a run's results: ``summary.json``, ``timeseries.csv``, ``trajectory.csv`` and PNG
+plots."""
 
 from __future__ import annotations
 
@@ -71,6 +72,22 @@ def write_timeseries(result: SimResult, out_dir: Path) -> Path | None:
         w.writerow(names)
         # Integers as integers, everything else (flags included) as the shortest repr of its
         # float: str() of a Python float, which the csv module writes (C loops, not ours).
+        w.writerows(zip(*(_column(cols[c], n) for c in names)))
+    return path
+
+
+def write_trajectory(result: SimResult, out_dir: Path) -> Path | None:
+    """Write ``trajectory.csv``: the sampled trajectory (``SimResult.trajectory``, the dense
+    output of ``sim.dense``), one row per sample; nothing for a run without one."""
+    cols = result.trajectory
+    if not cols:
+        return None
+    path = Path(out_dir) / "trajectory.csv"
+    n = len(cols["t_s"])
+    with replaced(path) as part, part.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        names = list(cols)
+        w.writerow(names)
         w.writerows(zip(*(_column(cols[c], n) for c in names)))
     return path
 
@@ -614,6 +631,7 @@ def write_all(result: SimResult, out_dir: Path, parallel: bool | None = None) ->
     child = _fork_plots(result, out_dir, theirs) if theirs else None
     try:
         ts = write_timeseries(result, out_dir)
+        traj = write_trajectory(result, out_dir)
         mine = write_plots(result, out_dir, only=[n for n, _ in jobs if n not in theirs])
     finally:
         failed = _join_plots(child) if child else None
@@ -621,6 +639,8 @@ def write_all(result: SimResult, out_dir: Path, parallel: bool | None = None) ->
         raise RuntimeError(f"the plot worker (plots {', '.join(theirs)}) failed: {failed}")
     if ts:
         paths["timeseries"] = ts
+    if traj:
+        paths["trajectory"] = traj
     drawn = {p.stem: p for p in mine}
     drawn.update({name: out_dir / f"{name}.png" for name in theirs})
     for name, _ in jobs:

@@ -284,6 +284,14 @@ class Output:
                        "reach it, every other one is dropped and from then on only every "
                        "second one is kept (summary.json's series says so)", lo=1000,
                        hi=100_000_000)
+    sample_s: float = _p(30.0, "s", "trajectory.csv: the trajectory sampled every this much "
+                         "simulated time from the integrator's solution inside each step "
+                         "(not from the step ends; the steps do not change); 0: none outside "
+                         "passes", lo=0.0, hi=1.0e7)
+    pass_sample_s: float = _p(1.0, "s", "trajectory.csv inside passes (a station sees the "
+                              "debris at or above its epsilon): one sample per this much "
+                              "simulated time; 0: only the sample_s cadence there too",
+                              lo=0.0, hi=1.0e7)
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,7 @@ from laser_station.sim.assembly import (
     target_heat,
     target_summary,
 )
+from laser_station.sim.dense import ReferenceSamples, TrajectorySampler
 from laser_station.sim.lockstep import StepError, TimeMaster
 from laser_station.sim.reference import run_reference
 from laser_station.sim.result import SimResult, StepRecorder
@@ -60,6 +61,11 @@ def simulate(s: Scenario, progress: Callable[[float, float, int], None] | None =
     pulsed = tm.ledger.heat is not None
     rec = StepRecorder(names, s.output.decimate_s, s.output.max_rows)
     tallies = list(tm.ledger.stations.values())  # each one's view of the current state
+    dense = TrajectorySampler(roles.orbit_stepper.step_policy.models, names, s.output.sample_s,
+                              s.output.pass_sample_s, s.output.max_rows)
+    dense = dense if record and dense.enabled else None
+    if dense is not None:
+        dense.start(tm.t_ns, tm.y)
     interrupted = False
     try:
         while True:
@@ -84,16 +90,26 @@ def simulate(s: Scenario, progress: Callable[[float, float, int], None] | None =
                 rec.add(tm.t_ns, y, rows, f_drag, beams, active)
             if tm.final:
                 break
-            tm.advance(forces, lasers, beams)
+            if dense is None:
+                tm.advance(forces, lasers, beams)
+            else:  # the samples inside the step, after it (the step itself as without)
+                t0_ns, seen0 = tm.t_ns, any(t.visible for t in tallies)
+                tm.advance(forces, lasers, beams)
+                dense.step(t0_ns, tm.t_ns, seen0 or any(t.visible for t in tallies),
+                           tm.state_in_step)
             if progress is not None and tm.steps % 500 == 0:
                 progress(tm.t_s, tm.perigee_altitude_m, sum(t.engagements for t in tallies))
     except KeyboardInterrupt:
         interrupted = True
+    if dense is not None:
+        dense.finish(tm.t_ns, tm.y)
     return SimResult.of(tm.figures(), mode="stepping", wall_time_s=time.perf_counter() - wall0,
                         scenario=s.to_dict(), interrupted=interrupted, target=target_summary(s),
                         timeseries=rec.columns() if record else {},
                         decimate_s=s.output.decimate_s if record else math.nan,
-                        series_stride=rec.stride)
+                        series_stride=rec.stride,
+                        trajectory=dense.columns() if dense is not None else {},
+                        trajectory_info=dense.describe() if dense is not None else {})
 
 
 def warm_up() -> float:
@@ -127,8 +143,12 @@ def laser_key(s: Scenario, station: str) -> str:
     return f"{station}/laser" if s.is_network else "laser"
 
 
-def simulate_reference(s: Scenario) -> SimResult:
+def simulate_reference(s: Scenario, record: bool = True) -> SimResult:
     """The continuous reference: adaptive DOP853 with every force inside and located events.
+
+    With ``record`` the run also has a time series (the stepping series' columns, rows at each
+    segment's start, the samples and the last state, ``sim.dense.ReferenceSamples``) and its
+    sampled trajectory (the dense output, re-integrated; docs/design.md).
 
     Every station (one, or each of a network's) has its own force model (site, epsilon, laser
     gain) and firing policy, as in :func:`simulate`; the figures carry the same per-station
@@ -146,8 +166,22 @@ def simulate_reference(s: Scenario) -> SimResult:
     """
     check_reference_supported(s, "simulate --reference")
     wall0 = time.perf_counter()
-    res = run_reference(station_models(s), [engagement_policy(v) for v in s.station_views()],
-                        initial_state(s), s.stop.max_duration_s,
-                        rtol=s.integrator.reference_rtol, names=s.station_names())
+    models, names = station_models(s), s.station_names()
+    dense = TrajectorySampler(models, names, s.output.sample_s, s.output.pass_sample_s,
+                              s.output.max_rows)
+    rec = StepRecorder(names, s.output.decimate_s, s.output.max_rows) if record else None
+    samples = ReferenceSamples(models, dense if record else TrajectorySampler(
+        models, names, 0.0, 0.0), rec, s.debris.mass_kg, s.integrator.reference_rtol)
+    y0 = initial_state(s)
+    samples.start(y0)
+    res = run_reference(models, [engagement_policy(v) for v in s.station_views()],
+                        y0, s.stop.max_duration_s, rtol=s.integrator.reference_rtol,
+                        names=names, on_segment=samples)
+    samples.finish(res.final_t_s, res.final_state)
     return SimResult.of(res, mode="reference", wall_time_s=time.perf_counter() - wall0,
-                        scenario=s.to_dict(), target=target_summary(s))
+                        scenario=s.to_dict(), target=target_summary(s),
+                        timeseries=rec.columns() if rec is not None else {},
+                        decimate_s=s.output.decimate_s if rec is not None else math.nan,
+                        series_stride=rec.stride if rec is not None else 1,
+                        trajectory=dense.columns() if record and dense.enabled else {},
+                        trajectory_info=dense.describe() if record and dense.enabled else {})

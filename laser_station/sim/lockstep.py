@@ -79,6 +79,7 @@ class TimeMaster:
         # The events policy's steps (None: the fixed policy's, sized by the step policy).
         self._events = (None if stepper.step_policy.policy == "fixed"
                         else EventStepper(stepper, self.ledger, self.t_max_ns))
+        self._last = None  # (t_ns, y, summed force) at the last step's start
         self._observe()
 
     @property
@@ -141,6 +142,7 @@ class TimeMaster:
             raise StepError(self.t_s, f"the summed force overflows ({total[0]}, {total[1]}, "
                             f"{total[2]}) N")
         orbit = self.stepper
+        self._last = (self.t_ns, self.y, total)  # the step's start, for state_in_step
         if orbit.step_policy.policy == "fixed":
             dt_ns = min(orbit.step_size_ns(self.t_s, self.y, self._looks),
                         self.t_max_ns - self.t_ns)
@@ -179,6 +181,18 @@ class TimeMaster:
                                 f"{np.linalg.norm(total):.3g} N on {orbit.mass_kg:g} kg): the "
                                 "forces change the orbit faster than any step can resolve; "
                                 "not a physical run")
+
+    def state_in_step(self, t_ns: int) -> np.ndarray:
+        """The state at ``t_ns`` inside the last step taken (its dense output, docs/design.md):
+        the same held integration as the step's own (``OrbitStepper.step``, or with the
+        ``events`` policy ``step_held`` with the step's hold), from the same start state, over
+        ``t_ns`` minus the start; the step's own result is not touched. At the step's end
+        it is the step's end state."""
+        t0_ns, y0, total = self._last
+        orbit = self.stepper
+        if self._events is None:
+            return orbit.step(y0, t_ns - t0_ns, total)
+        return orbit.step_held(t0_ns / NS_PER_S, y0, t_ns - t0_ns, self._events.hold)
 
     def _check_held(self, forces_N, total, dt_ns: int) -> None:
         """``fixed`` policy: a force held constant over a step is an approximation only while

@@ -104,7 +104,7 @@ def _note_firing(t: float, firing, was_firing, was_any: bool, suffix, events: li
 
 def run_reference(model, policy, y0: np.ndarray, t_end_s: float, rtol: float = 1e-10,
                   atol_m: float = 1e-3, progress: Callable[[float, float], None] | None = None,
-                  names=None) -> ReferenceResult:
+                  names=None, on_segment: Callable | None = None) -> ReferenceResult:
     """Integrate every force continuously and fire at located events until deorbit or t_end.
 
     Parameters
@@ -125,6 +125,9 @@ def run_reference(model, policy, y0: np.ndarray, t_end_s: float, rtol: float = 1
     names : sequence of str or None
         Station names, the keys of ``stations`` (default "station", or "station0", ... for a
         network).
+    on_segment : callable(t0_s, y0, segment, firing) or None
+        Called after every segment with its start (time, state) and firing flags, and its
+        ``fast.SegmentResult`` (the dense output's samples, ``engine.simulate_reference``).
 
     Returns
     -------
@@ -193,6 +196,8 @@ def run_reference(model, policy, y0: np.ndarray, t_end_s: float, rtol: float = 1
         if any_firing:
             on_time_s += seg.t_s - t
             station_on_s = [on + (seg.t_s - t) if f else on for on, f in zip(station_on_s, firing)]
+        if on_segment is not None:
+            on_segment(t, y, seg, firing)
         t, y, h = seg.t_s, seg.y, seg.h_next_s
         event, direction, stations = seg.event, seg.direction, seg.stations
         name = _EVENT_NAMES.get((event, direction), event.name.lower())
@@ -204,12 +209,7 @@ def run_reference(model, policy, y0: np.ndarray, t_end_s: float, rtol: float = 1
         if progress is not None:
             progress(t, fast.perigee_radius_m(y, mu) - r_earth_m)
     _log.debug("reference: %d segments, %d steps, t = %.1f s", segments, steps, t)
-    # The state (fast.state_size): y[6] the delta-v of the summed recoil, y[7 + j] station j's.
-    per_station = {
-        names[j]: {"passes": policies[j].passes, "engagements": policies[j].engagements,
-                   "laser_on_time_s": station_on_s[j],
-                   "delta_v_laser_m_s": float(y[6] if n_st == 1 else y[7 + j])}
-        for j in range(n_st)}
+    per_station = _per_station(names, policies, station_on_s, y)
     return ReferenceResult(
         deorbited=not math.isnan(deorbit_t), deorbit_time_s=deorbit_t,
         engagements=sum(p.engagements for p in policies),
@@ -218,6 +218,16 @@ def run_reference(model, policy, y0: np.ndarray, t_end_s: float, rtol: float = 1
         final_perigee_altitude_km=(fast.perigee_radius_m(y, mu) - r_earth_m) / 1e3,
         sim_steps=steps, engagement_intervals_s=intervals, final_state=np.array(y[:6]),
         segments=segments, events=events, stations=per_station)
+
+
+def _per_station(names, policies, station_on_s, y) -> dict:
+    """The figures' ``stations``: each one's passes, engagements, on time and delta-v."""
+    n_st = len(names)
+    # The state (fast.state_size): y[6] the delta-v of the summed recoil, y[7 + j] station j's.
+    return {names[j]: {"passes": policies[j].passes, "engagements": policies[j].engagements,
+                       "laser_on_time_s": station_on_s[j],
+                       "delta_v_laser_m_s": float(y[6] if n_st == 1 else y[7 + j])}
+            for j in range(n_st)}
 
 
 def drag_decay(model: ForceModel, y0: np.ndarray, t_end_s: float, rtol: float = 1e-10,

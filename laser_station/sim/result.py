@@ -119,6 +119,10 @@ class SimResult(Figures):
     # stop signal only: a failed run is not an interrupted one.
     error: str | None = None
     ros_domain_id: int | None = None  # run: the ROS_DOMAIN_ID its graph ran on
+    # The sampled trajectory (sim.dense.TrajectorySampler.columns: t_s, the eci state,
+    # altitude_km, elevation_deg[@NAME]; {}: none) and its summary entry (rows, cadences).
+    trajectory: dict = field(default_factory=dict)
+    trajectory_info: dict = field(default_factory=dict)
 
     @classmethod
     def of(cls, figures: Figures, **extra) -> "SimResult":
@@ -165,6 +169,8 @@ class SimResult(Figures):
                 extra["series"]["thinned"] = (
                     f"one row in {self.series_stride} of the rule's: the rows reached "
                     f"output.max_rows (the memory bound); passes are no longer kept whole")
+        if self.trajectory_info:
+            extra["trajectory"] = dict(self.trajectory_info)
         if self.record is not None:
             extra["record"] = self.record
         if extra:  # after the figures, before the scenario

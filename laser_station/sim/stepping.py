@@ -166,6 +166,7 @@ class EventStepper:
         self._v_end, self._seen = None, None
         self._coast = None  # the compiled steps' arrays
         self._beams = None  # the current step's beams (pulsed lasers)
+        self.hold = None  # the hold of the last step returned (its dense output)
         if COMPILED_COAST and stepper.hold_network is not None:
             n = len(stepper.step_policy.models)
             self._coast = {
@@ -385,6 +386,7 @@ class EventStepper:
         """The step ``cap`` under ``hold`` as it ends (``end``: values, looks, perigee), or
         cut at the first event inside it."""
         orbit = self.stepper
+        self.hold = hold  # the step's hold (TimeMaster.state_in_step)
         g0 = [v >= 0.0 for v in v0]
         flipped = [i for i, (a, v) in enumerate(zip(g0, end[0])) if a != (v >= 0.0)]
         if not flipped:

@@ -92,8 +92,27 @@ def test_reference_mode_cli(tmp_path):
                    "laser.coupling_N_per_W=1e-4", "--set", "stop.max_duration_s=7200",
                    "--out", str(tmp_path / "ref"), "--quiet")
     assert proc.returncode == 0, proc.stderr
-    summary = json.loads((tmp_path / "ref" / "summary.json").read_text())
+    out = tmp_path / "ref"
+    summary = json.loads((out / "summary.json").read_text())
     assert summary["mode"] == "reference" and summary["deorbited"] is True
+    # issue 21: a reference run writes the series, the sampled trajectory and the plots
+    with (out / "timeseries.csv").open() as fh:
+        rows = list(csv.reader(fh))
+    assert tuple(rows[0]) == TIMESERIES_COLUMNS and len(rows) - 1 == summary["series"]["rows"]
+    last = dict(zip(rows[0], rows[-1]))
+    assert float(last["t_s"]) == pytest.approx(summary["final_t_s"], abs=1e-9)  # whole ns
+    assert float(last["perigee_altitude_km"]) == pytest.approx(
+        summary["final_perigee_altitude_km"], abs=1e-9)
+    fired = [r for r in rows[1:] if r[rows[0].index("firing")] == "1"]
+    assert fired and all(float(r[rows[0].index("laser_force_N")]) > 0.0 for r in fired)
+    with (out / "trajectory.csv").open() as fh:
+        traj = list(csv.reader(fh))
+    assert traj[0][:8] == ["t_s", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s",
+                           "altitude_km"] and traj[0][8] == "elevation_deg"
+    assert len(traj) - 1 == summary["trajectory"]["rows"] > 0.9 * summary["final_t_s"] / 30.0
+    for name in ("altitude.png", "elevation.png", "groundtrack.png"):
+        data = (out / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, name
 
 
 def test_schema_lists_every_key():

@@ -1,0 +1,264 @@
+"""Dense output: the trajectory sampled at a plot cadence inside the steps, not at their ends.
+
+The engine's steps are as long as the physics allows (the ``events`` policy: up to 600 s), so a
+curve through the step ends is aliased. :class:`TrajectorySampler` takes, after each step (or
+each reference segment), the states at the times of a regular grid inside it: every
+``output.sample_s`` of simulated time, and every ``output.pass_sample_s`` while a station sees
+the debris at or above its epsilon (``sim.ledger.in_view``). The states come from the caller's
+``state_at``: the same held integration as the step's own, from the step's start state
+(``TimeMaster.state_in_step``), or the reference's continuous forces re-integrated
+(``engine.simulate_reference``). The step's own result is never touched: the samples are
+computed after it, separately (docs/design.md, "Dense output").
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Sequence
+
+import numpy as np
+
+from laser_station.physics import fast
+from laser_station.physics.constants import NS_PER_S, R_EARTH_WGS84_m
+from laser_station.sim.ledger import in_view
+
+#: The trajectory's columns before the per-station elevations (``trajectory.csv``).
+TRAJECTORY_COLUMNS = ("t_s", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "altitude_km")
+
+
+def grid_ns(t0_ns: int, t1_ns: int, every_ns: int) -> range:
+    """The multiples of ``every_ns`` in (t0_ns, t1_ns] (ns; empty for ``every_ns`` 0)."""
+    if every_ns <= 0 or t1_ns <= t0_ns:
+        return range(0)
+    return range((t0_ns // every_ns + 1) * every_ns, t1_ns + 1, every_ns)
+
+
+class TrajectorySampler:
+    """The sampled trajectory of one run (``SimResult.trajectory``, ``trajectory.csv``).
+
+    Parameters
+    ----------
+    models : sequence of fast.ForceModel
+        One per station (its site and epsilon), in station order.
+    names : sequence of str
+        The station names: one station gives ``elevation_deg``, several
+        ``elevation_deg@NAME`` (the time series' naming).
+    sample_s : float, s
+        ``output.sample_s``: the cadence everywhere (0: none outside passes).
+    pass_sample_s : float, s
+        ``output.pass_sample_s``: the cadence while a station sees the debris (0: none more).
+    max_rows : int
+        ``output.max_rows``, the memory bound: when the rows reach it both cadences are
+        doubled and the rows off the new grids dropped (:attr:`thinned` counts the
+        doublings), so the cadence stays regular.
+
+    Notes
+    -----
+    A sample at time t is on the ``sample_s`` grid (t a multiple of it, from the epoch), or on
+    the ``pass_sample_s`` grid with a station seeing the debris at t. The pass grid is tried
+    only in a step where a station sees the debris at its start or its end: both policies
+    land no step across a whole pass (the ``events`` policy lands on every epsilon crossing,
+    the ``fixed`` one takes fine steps near epsilon; the reference ends a segment at each).
+    """
+
+    def __init__(self, models: Sequence, names: Sequence[str], sample_s: float,
+                 pass_sample_s: float, max_rows: int = 250_000):
+        self.models = list(models)
+        self.names = list(names)
+        self.sample_ns = round(float(sample_s) * NS_PER_S)
+        self.pass_ns = round(float(pass_sample_s) * NS_PER_S)
+        self.max_rows = max(2, int(max_rows))
+        self.thinned = 0
+        self._t_ns: list[int] = []
+        self._y: list[np.ndarray] = []
+        self._el: list[list[float]] = []
+        self._in_pass: list[bool] = []
+        self._last = None  # (t_ns, y) of the run's last state
+
+    @property
+    def enabled(self) -> bool:
+        return self.sample_ns > 0 or self.pass_ns > 0
+
+    def elevations_rad(self, t_s: float, y: np.ndarray) -> list[float]:
+        """Each station's elevation at (t_s, y) (rad), ``fast.look`` as the ledger's passes."""
+        return [float(fast.look(t_s, y, m)[0]) for m in self.models]
+
+    def seen(self, el_rad: Sequence[float]) -> bool:
+        """A station sees the debris at or above its epsilon (``sim.ledger.in_view``)."""
+        return any(in_view(e, m.min_elevation_rad) for e, m in zip(el_rad, self.models))
+
+    def start(self, t_ns: int, y: np.ndarray) -> None:
+        """The run's first state (always a sample)."""
+        y = np.array(y[:6], dtype=np.float64)
+        el = self.elevations_rad(t_ns / NS_PER_S, y)
+        self._add(int(t_ns), y, el, self.seen(el))
+
+    def step(self, t0_ns: int, t1_ns: int, maybe_pass: bool,
+             state_at: Callable[[int], np.ndarray]) -> list:
+        """The samples in (t0_ns, t1_ns] of a step (or segment) from t0_ns to t1_ns; returns
+        them as (t_ns, y (6,), elevations rad).
+
+        ``maybe_pass``: a station sees the debris at the step's start or end (the pass grid
+        is tried). ``state_at(t_ns)`` gives the state (6,) at a time in the step; it is
+        called in increasing time order."""
+        times = set(grid_ns(t0_ns, t1_ns, self.sample_ns))
+        if maybe_pass:
+            times.update(grid_ns(t0_ns, t1_ns, self.pass_ns))
+        added = []
+        for t_ns in sorted(times):
+            # On the grids as they are now (a sample may have just thinned them)
+            on_coarse = self.sample_ns > 0 and t_ns % self.sample_ns == 0
+            on_pass = maybe_pass and self.pass_ns > 0 and t_ns % self.pass_ns == 0
+            if not (on_coarse or on_pass):
+                continue
+            y = np.array(state_at(t_ns)[:6], dtype=np.float64)
+            el = self.elevations_rad(t_ns / NS_PER_S, y)
+            seen = self.seen(el)
+            if on_coarse or seen:
+                self._add(t_ns, y, el, seen)
+                added.append((t_ns, y, el))
+        return added
+
+    def finish(self, t_ns: int, y: np.ndarray) -> None:
+        """The run's last state: a last sample unless it is on the grid already."""
+        self._last = (int(t_ns), np.array(y[:6], dtype=np.float64))
+
+    def _add(self, t_ns, y, el, seen) -> None:
+        self._t_ns.append(t_ns)
+        self._y.append(y)
+        self._el.append(el)
+        self._in_pass.append(seen)
+        if len(self._t_ns) >= self.max_rows:
+            self._thin()
+
+    def _thin(self) -> None:
+        """Double both cadences, dropping the rows off the new grids (the first stays)."""
+        self.sample_ns *= 2
+        self.pass_ns *= 2
+        self.thinned += 1
+        keep = [k for k, (t, p) in enumerate(zip(self._t_ns, self._in_pass))
+                if k == 0 or (self.sample_ns and t % self.sample_ns == 0)
+                or (p and self.pass_ns and t % self.pass_ns == 0)]
+        for rows in (self._t_ns, self._y, self._el, self._in_pass):
+            rows[:] = [rows[k] for k in keep]
+
+    def describe(self) -> dict:
+        """The summary's ``trajectory`` entry: rows, cadences, and whether they were thinned."""
+        out = {"rows": len(self.columns().get("t_s", ())),
+               "sample_s": self.sample_ns / NS_PER_S, "pass_sample_s": self.pass_ns / NS_PER_S,
+               "source": "the integrator's solution inside each step (docs/design.md, "
+                         "Dense output), plus the last state"}
+        if self.thinned:
+            out["thinned"] = (f"the cadences were doubled {self.thinned} times: the rows "
+                              f"reached output.max_rows (the memory bound)")
+        return out
+
+    def columns(self) -> dict:
+        """``t_s``, the eci state (m, m/s), ``altitude_km`` (|r| - R_WGS84, spherical) and each
+        station's ``elevation_deg`` (``@NAME`` in a network); {} without samples."""
+        t_ns, ys, els = list(self._t_ns), list(self._y), list(self._el)
+        if self._last is not None and (not t_ns or self._last[0] > t_ns[-1]):
+            t_last, y_last = self._last
+            t_ns.append(t_last)
+            ys.append(y_last)
+            els.append(self.elevations_rad(t_last / NS_PER_S, y_last))
+        if not t_ns:
+            return {}
+        y = np.asarray(ys).reshape(-1, 6)
+        cols = {"t_s": np.asarray(t_ns, dtype=np.int64) / NS_PER_S,
+                "x_m": y[:, 0], "y_m": y[:, 1], "z_m": y[:, 2],
+                "vx_m_s": y[:, 3], "vy_m_s": y[:, 4], "vz_m_s": y[:, 5],
+                "altitude_km": (np.linalg.norm(y[:, :3], axis=1) - R_EARTH_WGS84_m) / 1e3}
+        el = np.degrees(np.asarray(els, dtype=np.float64).reshape(len(t_ns), -1))
+        suffix = [""] if len(self.names) == 1 else [f"@{n}" for n in self.names]
+        for k, sfx in enumerate(suffix):
+            cols[f"elevation_deg{sfx}"] = el[:, k]
+        return cols
+
+
+class ReferenceSamples:
+    """The reference run's dense output and time series, segment by segment: the
+    ``on_segment`` of ``sim.reference.run_reference``.
+
+    The samples inside a segment re-integrate its continuous forces (``fast.integrate_segment``
+    with the segment's firing flags, the run's tolerances, no event but the sample time) from
+    the segment's start state, on from one sample to the next; the segment's own result is not
+    touched. The time series (``StepRecorder``, the stepping series' columns) gets a row at
+    every segment's start (the located events), at each sample inside it and at the last
+    state, then the series rule of ``output.decimate_s`` as the stepping series.
+
+    Parameters
+    ----------
+    models : sequence of fast.ForceModel
+        One per station, as ``run_reference`` integrates them.
+    sampler : TrajectorySampler
+    recorder : laser_station.sim.result.StepRecorder or None
+        The time series (None: none).
+    mass_kg : float, kg
+        The debris mass (the forces' columns, N).
+    rtol, atol_m : float
+        ``run_reference``'s tolerances.
+    """
+
+    def __init__(self, models, sampler: TrajectorySampler, recorder, mass_kg: float,
+                 rtol: float, atol_m: float = 1e-3):
+        self.models = list(models)
+        self.network = self.models[0] if len(self.models) == 1 else fast.StationNetwork(
+            self.models)
+        self.sampler = sampler
+        self.recorder = recorder
+        self.mass_kg = float(mass_kg)
+        self.rtol, self.atol_m = float(rtol), float(atol_m)
+
+    def start(self, y0: np.ndarray) -> None:
+        """The run's first state (t = 0)."""
+        if self.sampler.enabled:
+            self.sampler.start(0, y0)
+
+    def __call__(self, t0_s: float, y0: np.ndarray, seg, firing) -> None:
+        y0 = np.array(y0, dtype=np.float64)
+        firing = [bool(f) for f in firing]
+        self._row(t0_s, y0, firing)
+        if not self.sampler.enabled:
+            return
+        t0_ns, t1_ns = round(t0_s * NS_PER_S), round(seg.t_s * NS_PER_S)
+        seen = (self.sampler.seen(self.sampler.elevations_rad(t0_s, y0))
+                or self.sampler.seen(self.sampler.elevations_rad(seg.t_s, seg.y)))
+        at = [t0_s, y0]
+
+        def state_at(t_ns: int) -> np.ndarray:
+            t_s = t_ns / NS_PER_S
+            if t_s > at[0]:
+                step = fast.integrate_segment(at[0], at[1], t_s, self.network, firing=firing,
+                                              rtol=self.rtol, atol_m=self.atol_m, events=0)
+                at[:] = [step.t_s, np.array(step.y)]
+            return at[1]
+
+        for t_ns, y, _ in self.sampler.step(t0_ns, t1_ns, seen, state_at):
+            if t_ns < t1_ns:  # the segment's end is the next one's start row
+                self._row(t_ns / NS_PER_S, y, firing)
+
+    def finish(self, t_s: float, y: np.ndarray) -> None:
+        """The run's last state (laser off: nothing is integrated past it)."""
+        y = np.array(y[:6], dtype=np.float64)
+        if self.sampler.enabled:
+            self.sampler.finish(round(t_s * NS_PER_S), y)
+        self._row(t_s, y, [False] * len(self.models))
+
+    def _row(self, t_s: float, y: np.ndarray, firing) -> None:
+        """A series row at (t_s, y) with the stations' ``firing``: as the stepping series'
+        (``StepRecorder.add``), the forces from the reference's own right-hand side."""
+        if self.recorder is None:
+            return
+        y6 = np.array(y[:6], dtype=np.float64)
+        rows, seen, drag_N = [], False, None
+        for model, on in zip(self.models, firing):
+            el, range_m, _, _ = fast.look(t_s, y6, model)
+            _, drag, laser = fast.accel_components(t_s, y6, model, on)
+            vis = in_view(el, model.min_elevation_rad)
+            seen = seen or vis
+            drag_N = self.mass_kg * drag
+            laser_N = self.mass_kg * laser
+            rows.append((el if vis else np.nan, range_m if vis else np.nan, el,
+                         bool(on and laser_N.any()), laser_N))
+        self.recorder.add(round(t_s * NS_PER_S), y6, rows, drag_N, None,
+                          seen or any(r[3] for r in rows))
