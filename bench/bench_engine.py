@@ -56,7 +56,8 @@ def main(argv=None) -> int:
         return y
 
     bare_s, _ = best_of(bare, args.repeats)
-    ref_s, ref = best_of(lambda: engine.simulate_reference(s), max(1, args.repeats // 2))
+    ref_s, ref = best_of(lambda: engine.simulate_reference(s, record=False),
+                         max(1, args.repeats // 2))
 
     print(f"default scenario: {steps} steps, de-orbit {res.deorbit_time_s / 3600:.4f} h, "
           f"{res.engagements} engagement(s)")

@@ -5,6 +5,7 @@
 - :mod:`~laser_station.sim.lockstep`: the time master, its ledger, the step barrier, pairing;
 - :mod:`~laser_station.sim.engine`: ``simulate`` and ``simulate_reference``;
 - :mod:`~laser_station.sim.reference`: the continuous reference integration with events;
+- :mod:`~laser_station.sim.dense`: the trajectory sampled inside the steps (dense output);
 - :mod:`~laser_station.sim.result`: the figures and results of a run (one type).
 
 What the commands make of these results (files, plots, tables, the viewer's scene) is one

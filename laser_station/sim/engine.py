@@ -4,7 +4,8 @@
 controller, drag model, propagator; forces held over each step), without DDS.
 ``simulate_reference(scenario)`` integrates the same forces continuously with an adaptive DOP853
 integrator and located firing events, for one station or a network; the two must agree (tests
-check it, per station for a network).
+check it, per station for a network). Both also sample the trajectory inside their steps
+(``sim.dense``: ``SimResult.trajectory``).
 """
 
 from __future__ import annotations
@@ -42,8 +43,10 @@ def simulate(s: Scenario, progress: Callable[[float, float, int], None] | None =
     progress : callable(t_s, perigee_altitude_m, engagements) or None
         Called every few hundred steps (a progress bar).
     record : bool
-        Keep the time series: the steps ``sim.result.SeriesRule`` keeps with
-        ``output.decimate_s``.
+        Keep the time series (the steps ``sim.result.SeriesRule`` keeps with
+        ``output.decimate_s``) and the sampled trajectory (``sim.dense``, at
+        ``output.sample_s`` and ``output.pass_sample_s``, from each step's own held
+        integration: the steps are the same either way).
 
     Raises
     ------
