@@ -136,6 +136,23 @@ def test_network_elevations_per_station():
         assert np.any(tr[f"elevation_deg@{name}"] >= eps), name  # each station has a pass
 
 
+def test_network_reference_samples_and_series():
+    """The network's reference run: its samples agree with the stepping engine's within 1 m
+    (measured 4 cm over 6 h, six engagements), and its series has each station's columns,
+    firing where that station engaged."""
+    s = load_scenario(NETWORK, {"stop.max_duration_s": 21600.0})
+    run, ref = engine.simulate(s), engine.simulate_reference(s)
+    t, r_run, r_ref = at_common_times(run.trajectory, ref.trajectory)
+    assert len(t) > 700
+    assert np.max(np.linalg.norm(r_run - r_ref, axis=1)) < 1.0 * METRE
+    assert list(ref.trajectory) == list(run.trajectory)
+    assert list(ref.timeseries) == list(run.timeseries)
+    for name, st in ref.stations.items():
+        fired = ref.timeseries[f"firing@{name}"]
+        assert (fired.sum() > 0) == (st["engagements"] > 0), name
+        assert np.all(ref.timeseries[f"laser_force_N@{name}"][fired == 1] > 0.0), name
+
+
 def test_trajectory_is_bounded_by_max_rows():
     """Past output.max_rows the cadences double (the rows stay on a regular grid)."""
     s = load_scenario(DEFAULT, {"stop.max_duration_s": 86400.0, "output.max_rows": 1000,
