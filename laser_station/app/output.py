@@ -13,6 +13,7 @@ import sys
 import numpy as np
 
 from laser_station.app.files import replaced, save_figure
+from laser_station.app.oem import write_run_ephemeris
 from laser_station.physics.constants import SECONDS_PER_DAY_s
 from laser_station.sim.ledger import in_view
 from laser_station.sim.result import SimResult
@@ -590,7 +591,7 @@ _CSV_COST = 0.7
 
 
 def write_all(result: SimResult, out_dir: Path, parallel: bool | None = None) -> dict:
-    """Write summary, time series and plots; return {name: path}.
+    """Write summary, time series, ephemeris (``ephemeris.oem``) and plots; return {name: path}.
 
     ``parallel`` (None: :data:`PARALLEL_ROWS` decides): a forked child draws part of the
     plots while this process writes the time series and the rest; the files are the same
@@ -621,6 +622,9 @@ def write_all(result: SimResult, out_dir: Path, parallel: bool | None = None) ->
         raise RuntimeError(f"the plot worker (plots {', '.join(theirs)}) failed: {failed}")
     if ts:
         paths["timeseries"] = ts
+    oem = write_run_ephemeris(result, out_dir)  # ephemeris.oem: CCSDS OEM of the trajectory
+    if oem:
+        paths["ephemeris"] = oem
     drawn = {p.stem: p for p in mine}
     drawn.update({name: out_dir / f"{name}.png" for name in theirs})
     for name, _ in jobs:

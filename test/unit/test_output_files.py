@@ -23,7 +23,8 @@ def long_run():
 
 
 @pytest.mark.slow  # a long run's plots: about 6 s
-def test_parallel_plots_are_the_same_files(long_run, tmp_path):
+def test_parallel_plots_are_the_same_files(long_run, tmp_path, monkeypatch):
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1790000000")  # ephemeris.oem's CREATION_DATE
     one = output.write_all(long_run, tmp_path / "one", parallel=False)
     two = output.write_all(long_run, tmp_path / "two", parallel=True)
     assert list(one) == list(two)
