@@ -18,6 +18,13 @@ class PerigeeProgress:
     down) over the descent to the target. Beside it: the simulated time reached (hours, days
     beyond two days) and the limit, the perigee, the engagements and tqdm's estimate of the
     wall time left from the mean rate of that fraction.
+
+    At the end (:meth:`finish`, from the run's figures) the bar shows the final time, perigee
+    and engagements and why the run ended: 100 % at a de-orbit or at the time limit; an
+    interrupted run (Ctrl-C, a stop signal) keeps the fraction it reached and says
+    "interrupted", since a full bar would claim a campaign that did not happen. Then
+    :meth:`phase` adds what the command is doing after the stepping ("reading the bag",
+    "writing outputs (N files)") to that final text. Off a terminal nothing is drawn.
     """
 
     def __init__(self, scenario: Scenario, enabled: bool = True, stream=None):
@@ -37,6 +44,7 @@ class PerigeeProgress:
         self.bar = None
         self.best_km = 0.0  # the largest descent so far
         self.fraction = 0.0
+        self.final_text = None  # the status at the end (:meth:`finish`)
 
     def __enter__(self):
         if self.enabled:
@@ -72,6 +80,33 @@ class PerigeeProgress:
         self.bar.n = round(1000 * self.fraction)
         self.bar.set_description_str(self.status(t_s, perigee_altitude_m, engagements),
                                      refresh=True)
+
+    def finish(self, figures, interrupted: bool = False) -> None:
+        """The run has ended: its final time, perigee and engagements from ``figures`` (a
+        :class:`~laser_station.sim.result.Figures`), 100 % unless ``interrupted``."""
+        perigee_m = figures.final_perigee_altitude_km * 1e3
+        if math.isfinite(perigee_m):
+            self.best_km = max(self.best_km, self.hp0_km - perigee_m / 1e3)
+        self.fraction = 1.0 if not interrupted else min(1.0, max(
+            self.fraction, figures.final_t_s / self.t_max_s,
+            self.best_km / max(self.hp0_km - self.target_km, 1e-9)))
+        why = ("interrupted" if interrupted else "de-orbited" if figures.deorbited
+               else "time limit reached")
+        self.final_text = (self.status(figures.final_t_s,
+                                       figures.final_perigee_altitude_km * 1e3,
+                                       figures.engagements) + f": {why}")
+        if self.bar is None:
+            return
+        self.bar.n = round(1000 * self.fraction)
+        self.bar.set_description_str(self.final_text, refresh=True)
+
+    def phase(self, text: str) -> None:
+        """What the command does after the stepping (``"writing outputs (11 files)"``),
+        after the final status."""
+        if self.bar is None:
+            return
+        self.bar.set_description_str(
+            text if self.final_text is None else f"{self.final_text}; {text}", refresh=True)
 
     def note(self, text: str) -> None:
         """A line for a person above the bar (or alone, without one)."""

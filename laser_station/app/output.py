@@ -589,6 +589,13 @@ PARALLEL_ROWS = 20000
 _CSV_COST = 0.7
 
 
+def planned_outputs(result: SimResult) -> list[str]:
+    """The names of the files :func:`write_all` writes for ``result``, in its order (the
+    keys of what it returns): a progress line says how many before they are written."""
+    return (["summary"] + (["timeseries"] if result.timeseries else [])
+            + [name for name, _ in plot_jobs(result)])
+
+
 def write_all(result: SimResult, out_dir: Path, parallel: bool | None = None) -> dict:
     """Write summary, time series and plots; return {name: path}.
 

@@ -53,6 +53,8 @@ def run(args) -> int:
                 extra_force_topics=extra, record_mode=args.record, composed=args.composed,
                 viz=not args.no_viz, connect_timeout_s=args.connect_timeout,
                 progress=lambda t, hp_km, n: bar.update(t, hp_km * 1e3, n),
+                finished=lambda result: bar.finish(result, result.interrupted),
+                phase=bar.phase,
                 announce=None if args.quiet else lambda d: bar.note(
                     f"laser-station: run on ROS_DOMAIN_ID={d}, folder "
                     f"{out_dir} (README: 'Listen to a running graph')")))

@@ -27,14 +27,17 @@ def simulate(args, release) -> int:
         if args.reference:
             release()
             result = engine.simulate_reference(scenario)
+            paths = common.write_results(result, out_dir)
         else:
             with PerigeeProgress(scenario, enabled=not args.quiet) as bar:
                 release()
                 result = engine.simulate(scenario, progress=bar.update)
+                bar.finish(result, result.interrupted)
+                bar.phase(f"writing outputs ({len(output.planned_outputs(result))} files)")
+                paths = common.write_results(result, out_dir)
     except engine.StepError as exc:
         common.error(exc)
         return common.EXIT_FAILED
-    paths = common.write_results(result, out_dir)
     if paths is None:
         return common.EXIT_FAILED
     if not args.quiet:

@@ -115,6 +115,12 @@ class RunPlan:
     announce : callable(domain_id) or None
         Called with the run's ``ROS_DOMAIN_ID`` once it is claimed, before any node starts
         (the command line prints it: a person can listen to the graph).
+    finished : callable(SimResult) or None
+        Called with the run's result once it is read (from the bag or the summary topic),
+        before the results are written (the progress bar's final state).
+    phase : callable(str) or None
+        Called with what the orchestrator does after the run: "reading the bag", then
+        "writing outputs (N files)".
     """
 
     scenario: Scenario
@@ -134,6 +140,8 @@ class RunPlan:
     viz: bool = True
     graph: WarmGraph | None = None
     announce: Callable | None = None
+    finished: Callable | None = None
+    phase: Callable | None = None
 
 
 @dataclass
@@ -386,6 +394,8 @@ class _Run:
         wall_s = time.monotonic() - self.wall0
         self.result = None
         if plan.record and bag_dir.exists():
+            if plan.phase is not None:
+                plan.phase("reading the bag")
             try:
                 self.result = bag.result_from_bag(bag_dir, wall_time_s=wall_s,
                                                   interrupted=interrupted)
@@ -400,6 +410,11 @@ class _Run:
             # both (the bag alone would call any campaign cut short interrupted).
             self.result.interrupted = interrupted
             self.result.error, self.result.ros_domain_id = error, self.domain_id
+            if plan.finished is not None:
+                plan.finished(self.result)
+            if plan.phase is not None:
+                plan.phase(f"writing outputs ({len(output.planned_outputs(self.result))} "
+                           "files)")
             try:
                 output.write_all(self.result, self.out_dir)
             except OSError as exc:  # a full disk: each file is whole or absent (app.files)
