@@ -75,10 +75,7 @@ def read_bag(path: str | Path) -> dict:
     path = Path(path)
     if not path.exists():
         raise BagError(f"bag {_quote(path)} does not exist")
-    out = {"scenario": None, "summary": None, "states": {}, "forces": {}, "tracks": {},
-           "beams": {},
-           "clock": [],
-           "diagnostics": {}, "counts": {}, "custom": {}, "partial": None, "missing": {}}
+    out = no_messages()
     # The viewer's topics are for people (docs/foxglove.md): counted, not deserialised.
     viewer = {contract.bag_topic(t.name) for t in contract.VIEWER_TOPICS}
     out["custom"] = _custom_data(path)
@@ -116,7 +113,7 @@ def read_bag(path: str | Path) -> dict:
                     written[name] = written.get(name, 0) + conn.msgcount
             for conn, _, raw in reader.messages(
                     connections=[c for c in reader.connections if c.topic not in viewer]):
-                _take(out, contract.from_bag_topic(conn.topic), conn.msgtype,
+                take_message(out, contract.from_bag_topic(conn.topic), conn.msgtype,
                       reader.deserialize(raw, conn.msgtype))
         except Exception as exc:  # noqa: BLE001 - a damaged chunk inside a closed bag
             raise BagError(f"bag {_quote(path)} is damaged: {cut_text(exc)}") from None
@@ -158,7 +155,8 @@ def _read_mcap_records(path: Path, store, viewer, out: dict) -> None:
                         out["counts"][name] = out["counts"].get(name, 0) + 1
                         continue
                     msgtype = schemas[schema_id]
-                    _take(out, name, msgtype, store.deserialize_cdr(record.data, msgtype))
+                    take_message(out, name, msgtype,
+                                 store.deserialize_cdr(record.data, msgtype))
         except (McapError, EOFError, struct_error, KeyError, ValueError, OSError):
             return  # the cut: everything before it is read
 
@@ -181,7 +179,7 @@ def _read_sqlite3_rows(db: Path, store, viewer, out: dict, bag: Path) -> None:
                 if topic in viewer:
                     out["counts"][name] = out["counts"].get(name, 0) + 1
                     continue
-                _take(out, name, msgtype, store.deserialize_cdr(data, msgtype))
+                take_message(out, name, msgtype, store.deserialize_cdr(data, msgtype))
         finally:
             con.close()
     except (sqlite3.Error, KeyError, IndexError, ValueError, struct_error) as exc:
@@ -189,8 +187,17 @@ def _read_sqlite3_rows(db: Path, store, viewer, out: dict, bag: Path) -> None:
             raise BagError(f"bag {_quote(bag)} cannot be read: {cut_text(exc)}") from None
 
 
-def _take(out: dict, topic: str, msgtype: str, msg) -> None:
-    """File one deserialised message of ``topic`` (the contract's name) into ``out``."""
+def no_messages() -> dict:
+    """What :func:`take_message` files messages into, empty: by topic, as :func:`read_bag`
+    returns them."""
+    return {"scenario": None, "summary": None, "states": {}, "forces": {}, "tracks": {},
+            "beams": {}, "clock": [], "diagnostics": {}, "counts": {}, "custom": {},
+            "partial": None, "missing": {}}
+
+
+def take_message(out: dict, topic: str, msgtype: str, msg) -> None:
+    """File one message of ``topic`` (the contract's name) into ``out``: deserialised from a
+    bag, or an rclpy message as a subscription gets it (the same fields)."""
     out["counts"][topic] = out["counts"].get(topic, 0) + 1
     if topic == contract.SCENARIO.name:
         out["scenario"] = yaml.safe_load(msg.data)
@@ -249,16 +256,9 @@ def result_from_bag(path: str | Path, wall_time_s: float = math.nan,
     """
     data = read_bag(path)
     s = load_scenario(data["scenario"])
-    laser_f = [data["forces"].get(t, {}) for t in contract.laser_topics(s)]
-    drag_f = data["forces"].get(contract.DRAG_FORCE.name, {})
-    beams = [data["beams"].get(t, {}) if t else None for t in contract.beam_topics(s)]
-    stamps = sorted(t for t in data["states"] if t in drag_f and all(t in f for f in laser_f)
-                    and all(b is None or t in b for b in beams))
-    tracks = [data["tracks"].get(t, {}) for t in contract.track_topics(s)]
-    if all(b is None for b in beams):
-        beams = None
+    stamps, tracks, laser_f, drag_f, beams = steps_of(s, data)
     record = data["custom"].get(RECORD_KEY, "all")
-    rec = _series(s, stamps, data["states"], tracks, laser_f, drag_f, beams)
+    rec = series_of(s, stamps, data["states"], tracks, laser_f, drag_f, beams)
     extra, note, approximate = {}, None, []
     hole = _hole(data, stamps)
     lost_steps = any(k != contract.SUMMARY.name and k != contract.DIAGNOSTICS.name
@@ -290,6 +290,23 @@ def result_from_bag(path: str | Path, wall_time_s: float = math.nan,
                         timeseries=rec.columns(), decimate_s=s.output.decimate_s,
                         series_stride=rec.stride,
                         record=record, figures_note=note, approximate=approximate)
+
+
+def steps_of(s: Scenario, data: dict) -> tuple:
+    """The whole steps among filed messages (:func:`take_message`'s ``data``): (their
+    stamps in order, per station {t_ns: track}, per station {t_ns: laser force}, {t_ns: drag
+    force}, per station {t_ns: Beam} or None for a station without a pulsed laser, or None
+    without any). A step is whole with its state, its drag and every station's laser force
+    and beam; a track may be missing (NaN in the series)."""
+    laser_f = [data["forces"].get(t, {}) for t in contract.laser_topics(s)]
+    drag_f = data["forces"].get(contract.DRAG_FORCE.name, {})
+    beams = [data["beams"].get(t, {}) if t else None for t in contract.beam_topics(s)]
+    stamps = sorted(t for t in data["states"] if t in drag_f and all(t in f for f in laser_f)
+                    and all(b is None or t in b for b in beams))
+    tracks = [data["tracks"].get(t, {}) for t in contract.track_topics(s)]
+    if all(b is None for b in beams):
+        beams = None
+    return stamps, tracks, laser_f, drag_f, beams
 
 
 def _hole(data: dict, stamps) -> str | None:
@@ -330,7 +347,7 @@ def _decimated_replay(fig: Figures, custom: dict, beams) -> tuple[Figures, str, 
     return fig, note, approximate
 
 
-def _series(s: Scenario, stamps, states, tracks, laser_f, drag_f, beams=None) -> StepRecorder:
+def series_of(s: Scenario, stamps, states, tracks, laser_f, drag_f, beams=None) -> StepRecorder:
     """The time series: per station, elevation and range from its recorded tracks (NaN
     without a track) and the geometric elevation from the state and the station; the steps
     of ``output.decimate_s``'s rule, as ``simulate`` keeps them."""

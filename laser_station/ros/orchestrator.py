@@ -251,6 +251,10 @@ class _Run:
             self.env = env
             self.monitor = (graph.monitor_for(env) if graph is not None
                             else Monitor(self.domain_id, env))
+            if graph is None and (not plan.record or "recorder" in self.external):
+                # No bag here: the monitor keeps the steps for the series and the plots
+                # (a warm graph's runs, a study's, keep the figures only).
+                self.monitor.follow_steps(s)
         except BaseException:
             if graph is None:
                 self.domain_lock.close()
@@ -340,6 +344,7 @@ class _Run:
                                + ("" if monitor.last_steps else " before its first step"))
         if not monitor.finished():
             monitor.spin(0.3)  # the summary may still be on its way
+        monitor.drain(self.s)  # the steps still queued (a run without a recorder)
 
     def _refuse_a_second_graph(self) -> None:
         others = self.monitor.time_masters()
