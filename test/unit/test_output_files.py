@@ -35,7 +35,7 @@ def test_parallel_plots_are_the_same_files(long_run, tmp_path):
 def test_a_failing_plot_worker_is_reported(long_run, tmp_path, monkeypatch):
     def broken(plt, result, out_dir):
         raise ValueError("no ink")
-    monkeypatch.setattr(output, "_plot_groundtrack", broken)  # the dearest: the worker's
+    monkeypatch.setitem(output.PLOTTERS, "groundtrack", broken)  # the dearest: the worker's
     with pytest.raises(RuntimeError, match=r"plot worker .*groundtrack.*ValueError: no ink"):
         output.write_all(long_run, tmp_path / "broken", parallel=True)
     # The files this process wrote are there.
