@@ -32,7 +32,7 @@ import time
 
 import numpy as np
 
-from laser_station.app.files import replaced, save_figure
+from laser_station.app.files import replaced
 from laser_station.scenario import ScenarioError, cut_text, load_scenario, parse_override
 
 #: Summary entries left out of the table: they measure the machine, not the run; the domain
@@ -707,90 +707,12 @@ def write_percentiles(path: Path, rows) -> Path:
 
 
 def plot_sweep(path: Path, axes, runs, outcomes, title: str = "") -> Path | None:
-    """A line plot per figure for one varied key; heat maps of the de-orbit time and the
-    laser delta-v for two; nothing for more (the table has them)."""
-    if len(axes) not in (1, 2):
-        return None
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    if len(axes) == 1:
-        ax0 = axes[0]
-        x = numeric(ax0.values)
-        fig, panels = plt.subplots(2, 2, figsize=(10, 7), constrained_layout=True)
-        for ax, (name, label) in zip(panels.ravel(), PLOT_FIGURES):
-            y = figure_array(outcomes, name)
-            pos = x if x is not None else np.arange(len(ax0.values))
-            ax.plot(pos, y, "o-", color="tab:blue")
-            bad = ~np.isfinite(y)
-            if bad.any():
-                ax.plot(pos[bad], np.zeros(bad.sum()), "x", color="tab:red",
-                        transform=ax.get_xaxis_transform(), label="no value (not de-orbited "
-                        "or failed)")
-                ax.legend(fontsize=8)
-            if x is None:
-                ax.set_xticks(pos, ax0.values, rotation=30)
-            ax.set_xlabel(ax0.key)
-            ax.set_ylabel(label)
-            ax.grid(alpha=0.3)
-    else:
-        a, b = axes
-        fig, panels = plt.subplots(1, 2, figsize=(12, 5), constrained_layout=True)
-        for ax, (name, label) in zip(panels, (PLOT_FIGURES[0], PLOT_FIGURES[2])):
-            z = figure_array(outcomes, name).reshape(len(a.values), len(b.values))
-            im = ax.imshow(np.ma.masked_invalid(z), origin="lower", aspect="auto",
-                           cmap="viridis")
-            ax.set_xticks(range(len(b.values)), b.values, rotation=30)
-            ax.set_yticks(range(len(a.values)), a.values)
-            ax.set_xlabel(b.key)
-            ax.set_ylabel(a.key)
-            for i in range(z.shape[0]):
-                for j in range(z.shape[1]):
-                    text = "-" if not np.isfinite(z[i, j]) else f"{z[i, j]:.3g}"
-                    light = np.isfinite(z[i, j]) and im.norm(z[i, j]) > 0.6
-                    ax.text(j, i, text, ha="center", va="center", fontsize=7,
-                            color="k" if light else "w")
-            fig.colorbar(im, ax=ax, label=label)
-            ax.set_title(f"{label}; '-': none (not de-orbited or failed)", fontsize=9)
-    if title:
-        fig.suptitle(title, fontsize=10)
-    save_figure(fig, path)
-    plt.close(fig)
-    return Path(path)
+    """``sweep.png``: :func:`laser_station.app.study_plots.plot_sweep`."""
+    from laser_station.app import study_plots
+    return study_plots.plot_sweep(path, axes, runs, outcomes, title)
 
 
 def plot_montecarlo(path: Path, dists, runs, outcomes, title: str = "") -> Path:
-    """Histograms of the sampled values and of the figures, with the 5/50/95th percentiles."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    panels = [(d.key, np.array([r[d.key] for r in runs]), f"{d.key} ({d.kind} "
-               f"{d.params[0]:g}, {d.params[1]:g})") for d in dists]
-    panels += [(name, figure_array(outcomes, name), label) for name, label in PLOT_FIGURES]
-    cols = 3
-    rows_n = math.ceil(len(panels) / cols)
-    fig, axs = plt.subplots(rows_n, cols, figsize=(4.2 * cols, 3.4 * rows_n), squeeze=False,
-                            constrained_layout=True)
-    for ax, (_, x, label) in zip(axs.ravel(), panels):
-        ok = x[np.isfinite(x)]
-        if ok.size:
-            whole = np.all(ok == np.round(ok)) and np.ptp(ok) <= 60
-            bins = (np.arange(ok.min() - 0.5, ok.max() + 1.5) if whole
-                    else min(40, max(5, int(math.sqrt(ok.size)) * 2)))  # a count: a bar each
-            ax.hist(ok, bins=bins, color="tab:blue", alpha=0.8)
-            for q, ls in zip(np.percentile(ok, [5, 50, 95]), (":", "-", ":")):
-                ax.axvline(q, color="k", ls=ls, lw=0.9)
-        missing = x.size - ok.size
-        ax.set_title(label + (f"\n{missing} of {x.size} without a value" if missing else ""),
-                     fontsize=9)
-        ax.set_ylabel("runs")
-        ax.grid(alpha=0.3)
-    for ax in axs.ravel()[len(panels):]:
-        ax.set_visible(False)
-    fig.suptitle((title + "\n" if title else "") + "lines: 5th, 50th, 95th percentile",
-                 fontsize=10)
-    save_figure(fig, path)
-    plt.close(fig)
-    return Path(path)
+    """``montecarlo.png``: :func:`laser_station.app.study_plots.plot_montecarlo`."""
+    from laser_station.app import study_plots
+    return study_plots.plot_montecarlo(path, dists, runs, outcomes, title)

@@ -98,8 +98,8 @@ def _study_written(args, sweep, out_dir, keys, runs, outcomes, jobs, workers, wa
     csv_path = sweep.write_results(out_dir / "results.csv", keys, runs, outcomes)
     stopped = [i for i, o in enumerate(outcomes) if o.get("interrupted")]
     failed = [i for i, o in enumerate(outcomes) if o["error"] and i not in stopped]
-    title = f"{Path(args.scenario).name}" + (f" ({', '.join(args.overrides)})"
-                                             if args.overrides else "")
+    from laser_station.app.study_plots import study_title
+    title = study_title(args.scenario, args.command, keys, len(runs), args.overrides)
     extra = {}
     if args.command == "sweep":
         plot = sweep.plot_sweep(out_dir / "sweep.png", axes, runs, outcomes, title)
