@@ -1,0 +1,359 @@
+"""The run's and the studies' figures (``app/plots.py``, ``app/groundtrack.py``,
+``app/study_plots.py``), asserted on the figure objects, not on pixels.
+
+Runs: the default scenario (events policy: steps of up to 600 s, no dense samples); the same
+with fixed 10 s steps and every row kept, whose rows stand in for a run's dense samples
+(``result.trajectory``: the same keys, the same states); a four-day campaign without drag and
+with a weak coupling (many engagements, the campaign plot, the long-run ground track); the
+network's first 20 minutes; a pulsed laser's first pass.
+"""
+
+import math
+from pathlib import Path
+import re
+
+import matplotlib
+import numpy as np
+import pytest
+
+from laser_station.app import groundtrack, plots, study_plots
+from laser_station.physics import passes as pass_physics
+from laser_station.physics.constants import R_EARTH_WGS84_m
+from laser_station.physics.frames import EarthRotation, Site
+from laser_station.scenario import load_scenario
+from laser_station.sim import engine
+from laser_station.studies import Axis, Dist
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+DEFAULT = ROOT / "config" / "default.yaml"
+NETWORK = ROOT / "config" / "examples" / "network.yaml"
+#: A unit in parentheses or brackets ("(km)", "(deg, east)", "[m/s]", "(count)", "(-)").
+UNIT = re.compile(r"\([^()]+\)|\[[^\[\]]+\]")
+
+
+def _run(path, sets=()):
+    return engine.simulate(load_scenario(path, list(sets)))
+
+
+@pytest.fixture(scope="module")
+def default_run():
+    return _run(DEFAULT)
+
+
+@pytest.fixture(scope="module")
+def dense_run():
+    """The default run with its dense samples: the rows of a fixed 10 s run of the same
+    scenario, under the keys ``result.trajectory`` has."""
+    result = _run(DEFAULT)
+    fine = _run(DEFAULT, ["integrator.policy=fixed", "integrator.step_s=10",
+                          "output.decimate_s=0"])
+    cols = fine.timeseries
+    traj = {k: np.asarray(cols[k], float) for k in
+            ("t_s", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s")}
+    traj["elevation_deg"] = np.asarray(cols["geometric_elevation_deg"], float)
+    result.trajectory = traj
+    return result
+
+
+@pytest.fixture(scope="module")
+def campaign_run():
+    return _run(DEFAULT, ["atmosphere.model=none", "laser.coupling_N_per_W=1e-8",
+                          "stop.max_duration_s=345600"])
+
+
+@pytest.fixture(scope="module")
+def network_run():
+    return _run(NETWORK, ["stop.max_duration_s=1200"])
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    plt.close("all")
+
+
+def _axes_labels_have_units(fig):
+    """Every visible axes' non-empty x and y labels carry a unit; each has one at least."""
+    checked = 0
+    for ax in fig.axes:
+        if not ax.get_visible() or (not ax.get_xticks().size and not ax.get_yticks().size):
+            continue
+        labels = [t for t in (ax.get_xlabel(), ax.get_ylabel()) if t]
+        assert labels, f"an axes without a label: {ax.get_title()!r}"
+        for text in labels:
+            assert UNIT.search(text), f"no unit in the axis label {text!r}"
+            checked += 1
+    return checked
+
+
+def _integer_ticks(axis) -> bool:
+    ticks = axis.get_ticklocs()
+    lo, hi = axis.get_view_interval()
+    shown = ticks[(ticks >= min(lo, hi)) & (ticks <= max(lo, hi))]
+    return shown.size > 0 and bool(np.all(shown == np.round(shown)))
+
+
+def _title_of(fig) -> str:
+    parts = [fig.get_suptitle()] + [ax.get_title() for ax in fig.axes]
+    return "\n".join(parts)
+
+
+def _run_figures(result):
+    figs = {"altitude": plots.figure_altitude(plt, result),
+            "stations": plots.figure_stations(plt, result),
+            "elevation": plots.figure_elevation(plt, result),
+            "groundtrack": groundtrack.figure_groundtrack(plt, result)}
+    if result.engagement_intervals_s:
+        figs["engagements"] = plots.figure_engagements(plt, result)
+    if result.final_t_s > plots.LONG_RUN_S:
+        figs["campaign"] = plots.figure_campaign(plt, result)
+    return figs
+
+
+@pytest.mark.parametrize("which", ["default_run", "dense_run", "campaign_run", "network_run"])
+def test_every_figure_has_units_and_says_what_was_run(which, request):
+    result = request.getfixturevalue(which)
+    sc = result.scenario
+    sites = sc["stations"] if "stations" in sc else [sc["station"]]
+    for name, fig in _run_figures(result).items():
+        fig.canvas.draw()
+        assert _axes_labels_have_units(fig) >= 2, name
+        title = _title_of(fig)
+        # The run's own values, read from its scenario: the target, the laser, the station.
+        assert f"{sc['debris']['mass_kg']:g} kg {sc['debris']['shape']}" in title, name
+        assert f"eps {sc['laser']['min_elevation_deg']:g} deg" in title, name
+        assert sites[0]["name"] in title or f"{len(sites)} stations" in title, name
+
+
+@pytest.mark.parametrize("which", ["default_run", "network_run"])
+def test_count_axes_get_integer_ticks(which, request, campaign_run):
+    result = request.getfixturevalue(which)
+    # One or two of each a station: matplotlib's default ticks would be 0.25 apart.
+    assert max(f["passes"] for f in result.stations.values()) <= 3
+    fig = plots.figure_stations(plt, result)
+    fig.canvas.draw()
+    counts = fig.axes[0]
+    assert "count" in counts.get_ylabel() and _integer_ticks(counts.yaxis)
+    _axes_labels_have_units(fig)
+    fig = plots.figure_campaign(plt, campaign_run)
+    fig.canvas.draw()
+    counts = fig.axes[0]
+    assert "count" in counts.get_ylabel()
+    assert _integer_ticks(counts.yaxis) and _integer_ticks(counts.xaxis)
+
+
+def test_a_long_campaign_says_first_n_of_m_and_the_panels_are_a_grid(campaign_run):
+    every = campaign_run.engagement_intervals_s
+    assert len(every) > plots.MAX_ENGAGEMENT_PANELS  # the case this test is about
+    fig = plots.figure_engagements(plt, campaign_run)
+    assert f"first {plots.MAX_ENGAGEMENT_PANELS} of {len(every)}" in fig.get_suptitle()
+    shown = [ax for ax in fig.axes if ax.get_visible() and ax.get_title()]
+    assert len(shown) == plots.MAX_ENGAGEMENT_PANELS
+    rows = {round(ax.get_position().y0, 3) for ax in shown}
+    cols = {round(ax.get_position().x0, 3) for ax in shown}
+    assert len(rows) >= 2 and len(cols) >= 2
+    w, h = fig.get_size_inches()
+    assert 0.75 <= w / h <= 2.5  # near matplotlib's default 4:3, not a 6:1 strip
+    # The legend is the figure's, below the panels, not on a curve.
+    assert fig.legends and not any(ax.get_legend() for ax in shown)
+
+
+def test_grid_shape_fills_at_most_three_columns():
+    for n in range(1, 13):
+        rows, cols = plots.grid_shape(n)
+        assert cols <= 3 and rows * cols >= n > (rows - 1) * cols
+
+
+def _track_segments(fig):
+    from matplotlib.collections import LineCollection
+    ax = fig.axes[0]
+    (coll,) = [c for c in ax.collections if isinstance(c, LineCollection)]
+    return np.asarray(coll.get_segments())
+
+
+@pytest.mark.parametrize("which", ["default_run", "dense_run", "network_run", "campaign_run"])
+def test_the_ground_track_is_a_line_broken_at_the_antimeridian(which, request):
+    result = request.getfixturevalue(which)
+    seg = _track_segments(groundtrack.figure_groundtrack(plt, result))
+    assert seg.shape[0] > 2 and seg.shape[1:] == (2, 2)
+    dlon = np.abs(seg[:, 1, 0] - seg[:, 0, 0])
+    assert dlon.max() < 180.0
+    # A line at every step length: no segment is longer than 30 s of flight (the fill-in's
+    # and the dense samples' spacing): 7.8 km/s * 30 s / 6578 km = 2.04 deg of arc, plus the
+    # Earth's 0.125 deg in 30 s; 2.5 deg, however long the run's steps.
+    lon, lat = np.radians(seg[..., 0]), np.radians(seg[..., 1])
+    arc = np.arccos(np.clip(np.sin(lat[:, 0]) * np.sin(lat[:, 1]) + np.cos(lat[:, 0])
+                            * np.cos(lat[:, 1]) * np.cos(lon[:, 1] - lon[:, 0]), -1.0, 1.0))
+    assert np.degrees(arc.max()) < 2.5
+
+
+def test_the_filled_track_is_two_body_between_the_rows():
+    """The rows' fill-in (events policy: steps up to 600 s, rows up to ~1060 s apart outside
+    passes) against a fixed 10 s run of the same scenario, the laser off (Cm 0) so that both
+    fly the same orbit. A two-body arc from a row drifts from the true one by what J2 (and
+    drag) accelerate it over the time since: 0.5 * a * dt^2 with the J2 acceleration's
+    largest magnitude, 3 J2 mu R^2 / r^4 = 2.8e-2 m/s^2 at 220 km (over the poles; Vallado
+    2013 eq. 8-25); 3e-2 m/s^2 leaves room for the drag. At 1060 s that is 17 km, 0.15 deg on
+    the map: a line's width."""
+    from laser_station.physics.orbits import kepler_propagate
+    sets = ["laser.coupling_N_per_W=0", "stop.max_duration_s=10800"]
+    coarse = _run(DEFAULT, sets)
+    fine = _run(DEFAULT, sets + ["integrator.policy=fixed", "integrator.step_s=10",
+                                 "output.decimate_s=0"])
+    t_fill, r_fill = groundtrack.track_samples(coarse, math.inf)
+    assert t_fill.size > 10 * len(coarse.timeseries["t_s"])  # filled in, not the rows
+    cols = fine.timeseries
+    t_fine = np.asarray(cols["t_s"], float)
+    j = np.clip(np.searchsorted(t_fine, t_fill), 0, t_fine.size - 1)
+    r0 = np.stack([np.asarray(cols[k], float)[j] for k in ("x_m", "y_m", "z_m")])
+    v0 = np.stack([np.asarray(cols[k], float)[j] for k in ("vx_m_s", "vy_m_s", "vz_m_s")])
+    # The fine run's state at each fill time: at most 10 s of two-body from its row (J2 over
+    # 10 s: 0.8 m).
+    r_ref, _ = kepler_propagate(r0, v0, t_fill - t_fine[j])
+    gap_m = np.linalg.norm(r_fill - r_ref, axis=0)
+    t_rows = np.asarray(coarse.timeseries["t_s"], float)
+    since_s = t_fill - t_rows[np.searchsorted(t_rows, t_fill, side="right") - 1]
+    # At the rows the two runs differ by their own steps (events vs 10 s through the drag):
+    # under 150 m in 3 h (measured: 80 m), plus the 10 s two-body step (J2: 1.4 m).
+    at_rows = since_s == 0.0
+    assert gap_m[at_rows].max() < 150.0
+    assert np.all(gap_m <= 0.5 * 3e-2 * since_s**2 + 150.0)
+    assert gap_m.max() > 10.0  # it is the two-body fill, not the fine run's states
+
+
+@pytest.mark.parametrize("which", ["default_run", "network_run", "campaign_run"])
+def test_each_pass_has_its_circle_at_its_own_range(which, request):
+    result = request.getfixturevalue(which)
+    rotation = EarthRotation.from_iso(result.scenario["orbit"]["epoch_utc"])
+    mean_r = float(np.mean(np.linalg.norm(np.stack(
+        [np.asarray(result.timeseries[k], float) for k in ("x_m", "y_m", "z_m")]), axis=0)))
+    marks = groundtrack.station_marks(result, mean_r)
+    sites = plots.sites_of(result.scenario)
+    for m, st, site in zip(marks, plots.station_series(result), sites):
+        radii = groundtrack.pass_radii_m(result, st)
+        assert m["passes"] == radii.size
+        if radii.size == 0:
+            continue
+        lat0, lon0 = math.radians(site["latitude_deg"]), math.radians(site["longitude_deg"])
+        eps = math.radians(st["eps_deg"])
+        # The circle's radius from the textbook formula (Vallado 2013 eq. 11-5, the
+        # Earth-central angle to the horizon at elevation eps), with the sphere through the
+        # station: lambda = arccos(R cos(eps) / r) - eps.
+        r_site = float(np.linalg.norm(Site.from_degrees(
+            site["latitude_deg"], site["longitude_deg"], site["altitude_m"]).r_ecef_m))
+        want_km = sorted({round(r_site * (math.acos(r_site * math.cos(eps) / r) - eps) / 1e3)
+                          for r in np.round(radii / plots.CIRCLE_RADIUS_BIN_m)
+                          * plots.CIRCLE_RADIUS_BIN_m})
+        got_km = sorted(round(g) for g in m["ground_km"])
+        if len(want_km) <= plots.MAX_CIRCLES:
+            assert got_km == want_km
+        # Each circle's points are at its central angle from the station (1e-9 rad: a
+        # rotation of unit vectors in double precision).
+        for (clon, clat), g_km in zip(m["circles"], m["ground_km"]):
+            ok = np.isfinite(clon)
+            la, lo = np.radians(clat[ok]), np.radians(clon[ok])
+            central = np.arccos(np.clip(np.sin(lat0) * np.sin(la) + np.cos(lat0) * np.cos(la)
+                                        * np.cos(lo - lon0), -1.0, 1.0))
+            np.testing.assert_allclose(central, g_km * 1e3 / r_site, atol=1e-9)
+        # Every firing row's sub-satellite point is inside its pass's circle (the largest
+        # one drawn for the station, plus the circle model's 0.2 deg).
+        fire = st["firing"]
+        if fire.any():
+            cols = result.timeseries
+            r = np.stack([np.asarray(cols[k], float)[fire] for k in ("x_m", "y_m", "z_m")])
+            lat, lon = pass_physics.subsatellite_point(r, rotation,
+                                                       np.asarray(cols["t_s"])[fire])
+            central = np.arccos(np.clip(np.sin(lat0) * np.sin(lat) + np.cos(lat0) * np.cos(lat)
+                                        * np.cos(lon - lon0), -1.0, 1.0))
+            assert np.all(central <= max(m["ground_km"]) * 1e3 / r_site + math.radians(0.2))
+
+
+def test_dense_samples_are_what_the_altitude_and_elevation_plots_draw(dense_run):
+    traj = dense_run.trajectory
+    fig = plots.figure_altitude(plt, dense_run)
+    ax = fig.axes[0]
+    perigee = next(line for line in ax.get_lines() if line.get_label() == "perigee")
+    assert perigee.get_xdata().size == traj["t_s"].size
+    # The fixed run's rows are the samples: their perigee column and the plot's perigee,
+    # computed from the samples' states, are the same formula on the same states
+    # (1e-6 km: float rounding of a 6.5e6 m radius).
+    from laser_station.physics.orbits import perigee_apogee_radius_m
+    r = np.stack([traj[k] for k in ("x_m", "y_m", "z_m")])
+    v = np.stack([traj[k] for k in ("vx_m_s", "vy_m_s", "vz_m_s")])
+    rp, _ = perigee_apogee_radius_m(r, v)
+    np.testing.assert_allclose(perigee.get_ydata(), (rp - R_EARTH_WGS84_m) / 1e3, atol=1e-9)
+    fig = plots.figure_elevation(plt, dense_run)
+    geometric = next(line for line in fig.axes[0].get_lines()
+                     if line.get_label() == "elevation (geometry)")
+    np.testing.assert_array_equal(geometric.get_ydata(), traj["elevation_deg"])
+
+
+def test_without_dense_samples_the_plots_draw_the_steps(default_run):
+    assert plots.trajectory_of(default_run) is None
+    fig = plots.figure_elevation(plt, default_run)
+    geometric = next(line for line in fig.axes[0].get_lines()
+                     if line.get_label() == "elevation (geometry)")
+    assert geometric.get_xdata().size == len(default_run.timeseries["t_s"])
+
+
+def test_beam_plot_has_one_time_unit(tmp_path):
+    result = _run(DEFAULT, ["laser.model=pulsed", "stop.max_duration_s=1200"])
+    if not any(c.startswith("temperature_K") for c in result.timeseries):
+        pytest.skip("the pulsed run has no temperature column")
+    fig = plots.figure_beam(plt, result)
+    fig.canvas.draw()
+    _axes_labels_have_units(fig)
+    xlabels = {ax.get_xlabel() for ax in fig.axes if ax.get_xlabel()}
+    assert len(xlabels) == 1 and "(s)" in xlabels.pop()
+
+
+# The studies' plots, from made-up outcomes (the plots read only the summary's figures).
+
+def _outcomes(perigee_km, engagements):
+    return [{"summary": {"deorbit_time_h": 3.0 + 0.5 * i, "engagements": n,
+                         "delta_v_laser_m_s": 10.0 + i, "final_perigee_altitude_km": p},
+             "error": None} for i, (p, n) in enumerate(zip(perigee_km, engagements))]
+
+
+def test_noise_floor_of_the_final_perigee():
+    # A de-orbited run stops at the target: 1e-8 km across runs is noise, 1 km is not.
+    assert study_plots.noise_note("final_perigee_altitude_km", "final perigee",
+                                  120.0 + 1e-8 * np.arange(5))
+    assert study_plots.noise_note("final_perigee_altitude_km", "final perigee",
+                                  120.0 + np.arange(5)) is None
+    assert study_plots.noise_note("engagements", "engagements", np.ones(5)) is None
+
+
+def test_sweep_plot_units_integer_counts_and_no_noise_panel():
+    axis = Axis("laser.coupling_N_per_W", ("1e-5", "2e-5", "3e-5", "4e-5"))
+    out = _outcomes(120.0 + 1e-8 * np.arange(4), [1, 2, 2, 3])
+    title = study_plots.study_title("config/default.yaml", "sweep", [axis.key], 4)
+    assert "'default'" in title and "laser.coupling_N_per_W (N/W)" in title
+    fig = study_plots.figure_sweep(plt, [axis], [], out, title)
+    fig.canvas.draw()
+    _axes_labels_have_units(fig)
+    panels = fig.axes
+    assert panels[0].get_xlabel() == "laser.coupling_N_per_W (N/W)"
+    counts = next(ax for ax in panels if ax.get_ylabel().startswith("engagements"))
+    assert _integer_ticks(counts.yaxis)
+    noise = panels[3]
+    assert not noise.get_lines() and "noise" in noise.texts[0].get_text()
+
+
+def test_montecarlo_plot_units_and_integer_counts():
+    dist = Dist("laser.coupling_N_per_W", "normal", (2e-5, 4e-6))
+    rng = np.random.default_rng(1)
+    runs = [{dist.key: float(v)} for v in dist.draw(rng, 30)]
+    out = _outcomes(120.0 + 1e-8 * rng.random(30), rng.integers(1, 4, 30))
+    fig = study_plots.figure_montecarlo(plt, [dist], runs, out, "t")
+    fig.canvas.draw()
+    _axes_labels_have_units(fig)
+    for ax in fig.axes:
+        if ax.get_visible() and ax.get_ylabel():
+            assert ax.get_ylabel() == "runs (count)" and _integer_ticks(ax.yaxis)
+    counts = next(ax for ax in fig.axes if ax.get_xlabel().startswith("engagements"))
+    assert _integer_ticks(counts.xaxis)
+    assert any("noise" in t.get_text() for ax in fig.axes for t in ax.texts)
