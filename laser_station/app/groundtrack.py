@@ -196,8 +196,9 @@ def figure_groundtrack(plt, result: SimResult):
             panel.plot(m["lon"], m["lat"], "^", color=m["colour"], mec="k", ms=9, zorder=5)
             fire = m["firing"]
             if fire.any():
+                big = 1.0 if fire.sum() <= 100 else 0.5  # many: smaller, the track shows
                 panel.plot(row_lon[fire], row_lat[fire], "o", color=m["colour"], mec="k",
-                           mew=0.3, ms=3 if panel is ax else 5, zorder=4,
+                           mew=0.3 * big, ms=(3 if panel is ax else 5) * big, zorder=4,
                            label=f"{m['name']} firing ({int(fire.sum())} rows)")
             if panel is zoom:
                 panel.annotate(m["name"], (m["lon"], m["lat"]), xytext=(7, -4),

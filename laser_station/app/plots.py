@@ -112,6 +112,18 @@ def _save(plt, fig, out_dir: Path, name: str) -> Path:
     return path
 
 
+def daily_mean(t_s, values) -> tuple[np.ndarray, np.ndarray]:
+    """(mid-day in days, each day's time mean of ``values``): each sample weighted by the
+    time to the next (the rows of a pass are dense, those outside one per decimate_s)."""
+    t_s = np.asarray(t_s, float)
+    day = np.floor(t_s / SECONDS_PER_DAY_s).astype(int)
+    held_s = np.diff(t_s, append=t_s[-1])
+    total = np.bincount(day, weights=held_s)
+    has = total > 0
+    mean = np.bincount(day, weights=held_s * np.asarray(values, float))[has] / total[has]
+    return np.flatnonzero(has) + 0.5, mean
+
+
 def figure_altitude(plt, result: SimResult):
     """Perigee and apogee altitude (osculating, above the equatorial radius), engagements
     marked, the target; from the dense samples where the run has them."""
@@ -136,16 +148,11 @@ def figure_altitude(plt, result: SimResult):
     fig, ax = plt.subplots(figsize=(9, 5.4), constrained_layout=True)
     if result.final_t_s > 20.0 * LONG_RUN_S:
         # Over days the osculating values swing by ~20 km each orbit (J2): a light band, and
-        # each day's time mean drawn over it (each sample weighted by the time to the next).
-        day = np.floor(t_h).astype(int)
-        held_s = np.diff(t_src, append=t_src[-1])
-        total = np.bincount(day, weights=held_s)
-        has = total > 0
+        # each day's time mean drawn over it.
         for key, colour, name in (("apogee_altitude_km", "tab:blue", "apogee"),
                                   ("perigee_altitude_km", "tab:red", "perigee")):
             ax.plot(t_h, series[key], color=colour, lw=0.5, alpha=0.3)
-            mean = np.bincount(day, weights=held_s * series[key])[has]
-            ax.plot(np.flatnonzero(has) + 0.5, mean / total[has], color=colour, lw=1.6,
+            ax.plot(*daily_mean(t_src, series[key]), color=colour, lw=1.6,
                     label=f"{name} (daily mean; band: osculating)")
     else:
         lw = 1.2 if unit_s == 3600.0 else 0.8
@@ -203,11 +210,10 @@ def figure_elevation(plt, result: SimResult):
         firing = st["firing"]
         ax.plot(t_h[firing], st["tracked"][firing], ".", color="tab:orange", ms=4,
                 label="firing")
-        ax.axhline(st["eps_deg"], color="k", ls="--", lw=0.8,
-                   label=f"epsilon {st['eps_deg']:g} deg")
+        ax.axhline(st["eps_deg"], color="k", ls="--", lw=0.8, label="epsilon (the station's)")
         ax.set_ylim(-90, 90)
         ax.set_yticks(np.arange(-90, 91, 30))
-        ax.set_ylabel(f"elevation at {st['name']} (deg)")
+        ax.set_ylabel(f"elevation at {st['name']} (deg)\nepsilon {st['eps_deg']:g} deg")
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel(t_label)
     axes[0, 0].set_title(run_title(result) + f", laser on {result.laser_on_time_s:.1f} s",
@@ -405,8 +411,10 @@ def figure_campaign(plt, result: SimResult):
                   f"{unit})", fontsize=10)
     ax2.legend(loc="upper left", fontsize=8)
     ax2.grid(alpha=0.3)
-    ax3.plot(t_d, cols["perigee_altitude_km"], color="tab:red", lw=0.6,
-             label="perigee (osculating, at the steps)")
+    ax3.plot(t_d, cols["perigee_altitude_km"], color="tab:red", lw=0.5, alpha=0.3,
+             label="perigee (osculating, at the rows)")
+    ax3.plot(*daily_mean(t_s, cols["perigee_altitude_km"]), color="tab:red", lw=1.6,
+             label="perigee (daily mean)")
     ax3.axhline(result.scenario["stop"]["perigee_altitude_km"], color="k", ls="--", lw=0.8,
                 label="target")
     ax3.set_ylabel("perigee altitude (km)")

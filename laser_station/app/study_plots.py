@@ -25,6 +25,9 @@ COUNT_FIGURES = frozenset({"engagements", "passes"})
 #: run's 1 m/s, the integrator's relative tolerance).
 NOISE_FLOOR = {"final_perigee_altitude_km": 1e-3, "deorbit_time_h": 1.0 / 3600.0,
                "delta_v_laser_m_s": 1e-6}
+#: The unit of each figure with a noise floor (the suffix of its name).
+FLOOR_UNIT = {"final_perigee_altitude_km": "km", "deorbit_time_h": "h",
+              "delta_v_laser_m_s": "m/s"}
 
 
 def key_label(key: str) -> str:
@@ -47,8 +50,9 @@ def noise_note(name: str, label: str, y) -> str | None:
     floor = NOISE_FLOOR.get(name)
     if floor is None or ok.size < 2 or np.ptp(ok) >= floor:
         return None
-    return (f"{label}:\n{np.median(ok):.6g} in every run\n(spread {np.ptp(ok):.2g}, "
-            f"below the noise floor {floor:g}:\nnot a result, not plotted)")
+    unit = FLOOR_UNIT[name]
+    return (f"{label}:\n{np.median(ok):.6g} {unit} in every run\n(spread {np.ptp(ok):.2g} "
+            f"{unit}, below the noise floor {floor:.3g} {unit}:\nnot a result, not plotted)")
 
 
 def _note(ax, text: str) -> None:
@@ -129,8 +133,8 @@ def plot_sweep(path: Path, axes, runs, outcomes, title: str = "") -> Path | None
 def figure_montecarlo(plt, dists, runs, outcomes, title: str = ""):
     """Histograms of the sampled values and of the figures, with the 5/50/95th percentiles;
     a note for a figure that is numerical noise (:func:`noise_note`)."""
-    panels = [(d.key, np.array([r[d.key] for r in runs]), f"{key_label(d.key)}, {d.kind} "
-               f"{d.params[0]:g}, {d.params[1]:g}") for d in dists]
+    panels = [(d.key, np.array([r[d.key] for r in runs]), key_label(d.key)) for d in dists]
+    drawn_from = {d.key: f"drawn: {d.kind} {d.params[0]:g}, {d.params[1]:g}" for d in dists}
     panels += [(name, figure_array(outcomes, name), figure_label(name, label))
                for name, label in PLOT_FIGURES]
     cols = 3
@@ -152,8 +156,11 @@ def figure_montecarlo(plt, dists, runs, outcomes, title: str = ""):
                 ax.axvline(q, color="k", ls=ls, lw=0.9)
         missing = x.size - ok.size
         ax.set_xlabel(label, fontsize=9)
+        heading = [drawn_from[name]] if name in drawn_from else []
         if missing:
-            ax.set_title(f"{missing} of {x.size} without a value", fontsize=9)
+            heading.append(f"{missing} of {x.size} without a value")
+        if heading:
+            ax.set_title("; ".join(heading), fontsize=9)
         ax.set_ylabel("runs (count)")
         ax.yaxis.get_major_locator().set_params(integer=True)
         if name in COUNT_FIGURES:
