@@ -180,8 +180,9 @@ def figure_altitude(plt, result: SimResult):
     ax.set_ylabel("osculating altitude above the equatorial radius (km)")
     ax.set_title(run_title(result), fontsize=10)
     ax.grid(alpha=0.3)
-    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncols=4,
-               fontsize=9)
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", fontsize=9,
+               ncols=4 if max(map(len, labels)) < 25 else 2)
     return fig
 
 
@@ -198,22 +199,31 @@ def figure_elevation(plt, result: SimResult):
     stations = station_series(result)
     fig, axes = plt.subplots(len(stations), 1, figsize=(9, 1.6 + 2.4 * len(stations)),
                              squeeze=False, sharex=True, constrained_layout=True)
+    long_run = unit_s > 3600.0  # over two days the curves would fill the panel: pass peaks
     for ax, st in zip(axes[:, 0], stations):
         key = f"elevation_deg{st['suffix']}"
-        if traj is not None and key in traj:
+        if long_run:
+            t_peak_s, peak_deg, fired = pass_peaks(result, st)
+            ax.plot(t_peak_s[~fired] / unit_s, peak_deg[~fired], ".", color="tab:gray", ms=3,
+                    label="pass peak (no firing)")
+            ax.plot(t_peak_s[fired] / unit_s, peak_deg[fired], ".", color="tab:orange", ms=3,
+                    label="pass peak (fired)")
+        elif traj is not None and key in traj:
             ax.plot(np.asarray(traj["t_s"], float) / unit_s, traj[key], color="tab:gray",
                     lw=0.8, label="elevation (geometry)")
         else:
             ax.plot(t_h, st["geometric"], color="tab:gray", lw=0.8,
                     label="elevation (geometry)")
-        ax.plot(t_h, st["tracked"], ".", color="tab:blue", ms=2, label="tracked (steps)")
-        firing = st["firing"]
-        ax.plot(t_h[firing], st["tracked"][firing], ".", color="tab:orange", ms=4,
-                label="firing")
+        if not long_run:
+            ax.plot(t_h, st["tracked"], ".", color="tab:blue", ms=2, label="tracked (steps)")
+            firing = st["firing"]
+            ax.plot(t_h[firing], st["tracked"][firing], ".", color="tab:orange", ms=4,
+                    label="firing")
         ax.axhline(st["eps_deg"], color="k", ls="--", lw=0.8, label="epsilon (the station's)")
-        ax.set_ylim(-90, 90)
-        ax.set_yticks(np.arange(-90, 91, 30))
-        ax.set_ylabel(f"elevation at {st['name']} (deg)\nepsilon {st['eps_deg']:g} deg")
+        ax.set_ylim(*((0, 90) if long_run else (-90, 90)))
+        ax.set_yticks(np.arange(0 if long_run else -90, 91, 30))
+        what = "pass peak elevation" if long_run else "elevation"
+        ax.set_ylabel(f"{what} at {st['name']} (deg)\nepsilon {st['eps_deg']:g} deg")
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel(t_label)
     axes[0, 0].set_title(run_title(result) + f", laser on {result.laser_on_time_s:.1f} s",
@@ -221,6 +231,18 @@ def figure_elevation(plt, result: SimResult):
     fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center", ncols=4,
                fontsize=9)
     return fig
+
+
+def pass_peaks(result: SimResult, st: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each pass of a station (the time series' rows at or above its epsilon): the time (s)
+    and geometric elevation (deg) of its highest row, and whether a laser fired in it."""
+    t = np.asarray(result.timeseries["t_s"], float)
+    up = in_view(st["geometric"], st["eps_deg"])
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], up.astype(int), [0]))))
+    spans = list(zip(edges[::2], edges[1::2]))
+    top = np.array([a + int(np.argmax(st["geometric"][a:b])) for a, b in spans], dtype=int)
+    fired = np.array([bool(st["firing"][a:b].any()) for a, b in spans], dtype=bool)
+    return t[top], st["geometric"][top], fired
 
 
 def plot_elevation(plt, result: SimResult, out_dir: Path) -> Path:

@@ -357,3 +357,15 @@ def test_montecarlo_plot_units_and_integer_counts():
     counts = next(ax for ax in fig.axes if ax.get_xlabel().startswith("engagements"))
     assert _integer_ticks(counts.xaxis)
     assert any("noise" in t.get_text() for ax in fig.axes for t in ax.texts)
+
+
+def test_a_long_runs_elevation_shows_each_pass_peak(campaign_run):
+    (st,) = plots.station_series(campaign_run)
+    t_peak_s, peak_deg, fired = plots.pass_peaks(campaign_run, st)
+    assert t_peak_s.size == campaign_run.passes  # the summary's count, another route
+    assert np.all(peak_deg >= st["eps_deg"]) and np.all(peak_deg <= 90.0)
+    # Each engagement starts in a pass that is marked fired (one engagement a pass here).
+    assert fired.sum() == campaign_run.engagements
+    fig = plots.figure_elevation(plt, campaign_run)
+    dots = {line.get_label(): line for line in fig.axes[0].get_lines()}
+    assert dots["pass peak (fired)"].get_xdata().size == fired.sum()
