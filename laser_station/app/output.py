@@ -14,7 +14,7 @@ import sys
 import numpy as np
 
 from laser_station.app.files import replaced
-from laser_station.app.oem import write_run_ephemeris
+from laser_station.app.oem import states_of, write_run_ephemeris
 from laser_station.app.plots import (  # noqa: F401 - the plots' helpers, as before
     LONG_RUN_S,
     PLOTTERS,
@@ -151,6 +151,8 @@ def planned_outputs(result: SimResult) -> list[str]:
     """The names of the files :func:`write_all` writes for ``result``, in its order (the
     keys of what it returns): a progress line says how many before they are written."""
     return (["summary"] + (["timeseries"] if result.timeseries else [])
+            + (["trajectory"] if getattr(result, "trajectory", None) else [])
+            + (["ephemeris"] if states_of(result) is not None else [])
             + [name for name, _ in plot_jobs(result)])
 
 

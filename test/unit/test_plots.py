@@ -38,9 +38,14 @@ def _run(path, sets=()):
     return engine.simulate(load_scenario(path, list(sets)))
 
 
+#: The steps alone, without dense samples (output.sample_s and pass_sample_s 0): the plots'
+#: path for a run without them (an older bag, a run that switched sampling off).
+NO_SAMPLES = ("output.sample_s=0", "output.pass_sample_s=0")
+
+
 @pytest.fixture(scope="module")
 def default_run():
-    return _run(DEFAULT)
+    return _run(DEFAULT, NO_SAMPLES)
 
 
 @pytest.fixture(scope="module")
@@ -287,6 +292,20 @@ def test_dense_samples_are_what_the_altitude_and_elevation_plots_draw(dense_run)
     np.testing.assert_allclose(perigee.get_ydata(), (rp - R_EARTH_WGS84_m) / 1e3, atol=1e-9)
     fig = plots.figure_elevation(plt, dense_run)
     geometric = next(line for line in fig.axes[0].get_lines()
+                     if line.get_label() == "elevation (geometry)")
+    np.testing.assert_array_equal(geometric.get_ydata(), traj["elevation_deg"])
+
+
+def test_the_default_run_draws_its_own_dense_samples():
+    """The engine's samples (sim/dense.py) are what the default run's plots draw: 30 s apart,
+    1 s in the pass, hundreds of points where the steps are 32."""
+    run = _run(DEFAULT)
+    traj = plots.trajectory_of(run)
+    assert traj is not None and traj["t_s"].size > 10 * len(run.timeseries["t_s"])
+    perigee = next(line for line in plots.figure_altitude(plt, run).axes[0].get_lines()
+                   if line.get_label() == "perigee")
+    assert perigee.get_xdata().size == traj["t_s"].size
+    geometric = next(line for line in plots.figure_elevation(plt, run).axes[0].get_lines()
                      if line.get_label() == "elevation (geometry)")
     np.testing.assert_array_equal(geometric.get_ydata(), traj["elevation_deg"])
 
