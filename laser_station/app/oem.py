@@ -25,12 +25,12 @@ from datetime import date, datetime, timedelta, timezone
 import math
 import os
 from pathlib import Path
-import re
 
 import numpy as np
 
 from laser_station.app.files import replaced
 from laser_station.physics.constants import SECONDS_PER_DAY_s
+from laser_station.physics.frames import utc_datetime_from_iso
 from laser_station.scenario.validation import LEAP_SECOND_DAYS
 
 #: The message version written (CCSDS 502.0-B-2: version 2.0).
@@ -48,29 +48,19 @@ INTERPOLATION = "HERMITE"
 INTERPOLATION_DEGREE = 5
 # The microsecond epochs of 502.0-B-2 Sec. 7.5.10: "YYYY-MM-DDThh:mm:ss.d->d".
 _EPOCH_FORMAT = "%Y-%m-%dT%H:%M:%S.%f"
-_LEAP_RE = re.compile(r"^(?P<head>.*[T ]\d{2}:\d{2}):60(?P<tail>[.,]\d+)?(?P<zone>.*)$")
 
 
 def epoch_datetime(epoch_utc: str) -> datetime:
-    """The scenario epoch ``epoch_utc`` (ISO 8601 UTC) as a naive UTC ``datetime``.
-
-    A ``Z`` or numeric offset is converted to UTC; ``hh:mm:60`` (a leap second) is the next
-    minute's start. Raises ValueError naming the value and what is allowed.
+    """The scenario epoch ``epoch_utc`` (ISO 8601 UTC) as a naive UTC ``datetime``
+    (``frames.utc_datetime_from_iso``: a ``Z`` or numeric offset is converted to UTC,
+    ``hh:mm:60`` (a leap second) is the next minute's start). Raises ValueError naming the
+    value and what is allowed.
     """
-    text = str(epoch_utc).strip()
-    extra_s = 0
-    leap = _LEAP_RE.match(text)
-    if leap is not None:
-        text = leap["head"] + ":59" + (leap["tail"] or "") + leap["zone"]
-        extra_s = 1
     try:
-        moment = datetime.fromisoformat(text)
-    except ValueError:
+        return utc_datetime_from_iso(epoch_utc)
+    except (TypeError, ValueError):
         raise ValueError(f"epoch_utc = {epoch_utc!r}; expected an ISO 8601 UTC date-time such "
                          f"as '2025-03-20T00:00:00Z'") from None
-    if moment.tzinfo is not None:
-        moment = moment.astimezone(timezone.utc).replace(tzinfo=None)
-    return moment + timedelta(seconds=extra_s)
 
 
 def epoch_strings(epoch_utc: str, t_s) -> list[str]:

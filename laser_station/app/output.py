@@ -70,16 +70,8 @@ def write_timeseries(result: SimResult, out_dir: Path) -> Path | None:
     cols = result.timeseries
     if not cols:
         return None
-    path = Path(out_dir) / "timeseries.csv"
-    n = len(cols["t_s"])
-    with replaced(path) as part, part.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        names = list(cols)  # TIMESERIES_COLUMNS for one station; per-station columns in a network
-        w.writerow(names)
-        # Integers as integers, everything else (flags included) as the shortest repr of its
-        # float: str() of a Python float, which the csv module writes (C loops, not ours).
-        w.writerows(zip(*(_column(cols[c], n) for c in names)))
-    return path
+    # TIMESERIES_COLUMNS for one station; per-station columns in a network.
+    return _write_columns(cols, Path(out_dir) / "timeseries.csv")
 
 
 def write_trajectory(result: SimResult, out_dir: Path) -> Path | None:
@@ -88,12 +80,19 @@ def write_trajectory(result: SimResult, out_dir: Path) -> Path | None:
     cols = result.trajectory
     if not cols:
         return None
-    path = Path(out_dir) / "trajectory.csv"
+    return _write_columns(cols, Path(out_dir) / "trajectory.csv")
+
+
+def _write_columns(cols: dict, path: Path) -> Path:
+    """``cols`` (equal-length columns, ``t_s`` among them) as a CSV at ``path``, a header row
+    of their names, through :func:`~laser_station.app.files.replaced`."""
     n = len(cols["t_s"])
     with replaced(path) as part, part.open("w", newline="") as fh:
         w = csv.writer(fh)
         names = list(cols)
         w.writerow(names)
+        # Integers as integers, everything else (flags included) as the shortest repr of its
+        # float: str() of a Python float, which the csv module writes (C loops, not ours).
         w.writerows(zip(*(_column(cols[c], n) for c in names)))
     return path
 

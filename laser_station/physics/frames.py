@@ -107,6 +107,25 @@ def julian_date_from_iso(epoch_utc: str) -> float:
     ValueError
         If the string is not an ISO 8601 date-time.
     """
+    delta = utc_datetime_from_iso(epoch_utc) - _J2000_DATETIME
+    seconds = delta.seconds + delta.microseconds * 1e-6
+    return JD_J2000_day + delta.days + seconds / SECONDS_PER_DAY_s
+
+
+def utc_datetime_from_iso(epoch_utc: str) -> datetime:
+    """An ISO 8601 UTC time string as a naive UTC ``datetime`` (microseconds).
+
+    Accepted as by :func:`julian_date_from_iso`: a ``Z`` or numeric offset (converted to UTC),
+    no suffix (UTC), fractional seconds, a date alone, and a leap second ``hh:mm:60``, which
+    maps onto the next minute's start (``datetime`` has no second 60).
+
+    Raises
+    ------
+    TypeError
+        If ``epoch_utc`` is not a string.
+    ValueError
+        If the string is not an ISO 8601 date-time.
+    """
     if not isinstance(epoch_utc, str):
         raise TypeError(
             f"epoch_utc must be an ISO 8601 string such as '2025-03-20T00:00:00Z'; "
@@ -127,9 +146,7 @@ def julian_date_from_iso(epoch_utc: str) -> float:
         ) from None
     if moment.tzinfo is not None:
         moment = moment.astimezone(timezone.utc).replace(tzinfo=None)
-    delta = moment - _J2000_DATETIME + timedelta(seconds=extra_s)
-    seconds = delta.seconds + delta.microseconds * 1e-6
-    return JD_J2000_day + delta.days + seconds / SECONDS_PER_DAY_s
+    return moment + timedelta(seconds=extra_s)
 
 
 def gmst_rad(jd_ut1):
