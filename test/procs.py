@@ -2,6 +2,7 @@
 stopped command leaves nothing running."""
 
 from pathlib import Path
+import signal
 
 
 def running(pid: int) -> bool:
@@ -39,3 +40,12 @@ def command_line(pid: int) -> bytes:
         return Path(f"/proc/{pid}/cmdline").read_bytes()
     except OSError:
         return b""
+
+
+def sigint_ignored(pid: int | str = "self") -> bool:
+    """SIGINT is ignored by the process (/proc/PID/status SigIgn)."""
+    with open(f"/proc/{pid}/status") as fh:
+        for line in fh:
+            if line.startswith("SigIgn:"):
+                return bool(int(line.split()[1], 16) >> (signal.SIGINT - 1) & 1)
+    return False

@@ -13,11 +13,26 @@ import subprocess
 import sys
 import time
 
+from procs import sigint_ignored  # test/procs.py
 import pytest
 
 from laser_station.ros import domain_lock
 
 ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(autouse=True)
+def _sigint_as_a_shell_gives_it():
+    """A command a test starts gets Ctrl-C as a user's interactive shell gives it.
+
+    An ignored SIGINT survives fork and exec (POSIX; a shell's background job starts so), and a
+    command that finds it ignored rightly keeps it so; twice in fresh-clone runs a test
+    worker's children found it ignored, and the Ctrl-C tests saw a run go on to exit 0 and a
+    check-node not stop. Each test starts with Python's own SIGINT handler in this process.
+    """
+    if sigint_ignored() or signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
 
 
 @pytest.fixture

@@ -280,6 +280,7 @@ def test_ctrl_c_while_the_command_starts_is_clean():
             while not _holds_sigint(p.pid):
                 assert p.poll() is None and time.monotonic() < end, (cmd[0], "never held")
                 time.sleep(0.002)
+            assert not procs.sigint_ignored(p.pid), "the command was started with SIGINT ignored"
             time.sleep(delay)
             p.send_signal(signal.SIGINT)
             _, err = p.communicate(timeout=60)
