@@ -42,14 +42,14 @@ def replaced(path) -> Iterator[Path]:
     part = Path(name)
     try:
         yield part
-        os.chmod(part, _mode_for(path))
+        os.chmod(part, mode_for(path))
         os.replace(part, path)
     except BaseException:
         part.unlink(missing_ok=True)
         raise
 
 
-def _mode_for(path: Path) -> int:
+def mode_for(path: Path) -> int:
     """The permission bits ``path`` has, or those a new file gets (0o666 less the umask)."""
     try:
         return path.stat().st_mode & 0o7777

@@ -104,15 +104,10 @@ def _csv_target_at(path: Path, flag: str):
 
 
 def publish(part: Path, path) -> None:
-    """Rename the written ``part`` onto ``path`` with the mode a new file would get."""
-    path = Path(path)
-    if path.exists():
-        mode = path.stat().st_mode & 0o7777
-    else:
-        umask = os.umask(0)
-        os.umask(umask)
-        mode = 0o666 & ~umask
-    os.chmod(part, mode)
+    """Rename the written ``part`` onto ``path`` with the mode a new file would get (or the
+    mode ``path`` has): ``app.files.mode_for``, as every result file gets it."""
+    from laser_station.app.files import mode_for
+    os.chmod(part, mode_for(Path(path)))
     os.replace(part, path)
 
 
