@@ -31,6 +31,7 @@ from laser_station.physics.frames import los_elevation_rad
 from laser_station.ros import contract
 from laser_station.scenario import Scenario, cut_text, load_scenario
 from laser_station.sim import assembly
+from laser_station.sim.dense import sampler_of_points
 from laser_station.sim.ledger import Ledger
 from laser_station.sim.result import Figures, SimResult, StepRecorder
 from laser_station.sim.roles import Beam
@@ -65,9 +66,9 @@ def read_bag(path: str | Path) -> dict:
     Returns
     -------
     dict with ``scenario`` (dict), ``summary`` (JSON text or None), ``states`` {t_ns: (6,)},
-    ``forces`` {topic: {t_ns: (3,)}},
-    ``tracks`` {topic: {t_ns: (los (3,), v_rel (3,))}}, ``clock`` [t_ns], ``diagnostics``
-    {node name: [{key: value}, ...]}, ``counts`` {topic: messages}, ``custom`` (the
+    ``samples`` {t_ns: (6,)} (the dense output, ``debris/trajectory``), ``forces`` {topic:
+    {t_ns: (3,)}}, ``tracks`` {topic: {t_ns: (los (3,), v_rel (3,))}}, ``clock`` [t_ns],
+    ``diagnostics`` {node name: [{key: value}, ...]}, ``counts`` {topic: messages}, ``custom`` (the
     metadata's custom_data: {} for a bag written before the recorder kept any),
     ``partial`` and ``missing`` ({topic: messages the bag's index counts but that could not
     be read}: a hole in a closed bag; {} for a whole one).
@@ -190,9 +191,9 @@ def _read_sqlite3_rows(db: Path, store, viewer, out: dict, bag: Path) -> None:
 def no_messages() -> dict:
     """What :func:`take_message` files messages into, empty: by topic, as :func:`read_bag`
     returns them."""
-    return {"scenario": None, "summary": None, "states": {}, "forces": {}, "tracks": {},
-            "beams": {}, "clock": [], "diagnostics": {}, "counts": {}, "custom": {},
-            "partial": None, "missing": {}}
+    return {"scenario": None, "summary": None, "states": {}, "samples": {}, "forces": {},
+            "tracks": {}, "beams": {}, "clock": [], "diagnostics": {}, "counts": {},
+            "custom": {}, "partial": None, "missing": {}}
 
 
 def take_message(out: dict, topic: str, msgtype: str, msg) -> None:
@@ -206,6 +207,14 @@ def take_message(out: dict, topic: str, msgtype: str, msg) -> None:
     elif topic == contract.STATE.name:
         p, v = msg.pose.pose.position, msg.twist.twist.linear
         out["states"][_ns(msg.header.stamp)] = np.array([p.x, p.y, p.z, v.x, v.y, v.z])
+    elif topic == contract.TRAJECTORY.name:
+        t0_ns = _ns(msg.header.stamp)
+        for point in msg.points:
+            if not (point.transforms and point.velocities):
+                continue
+            p, v = point.transforms[0].translation, point.velocities[0].linear
+            out["samples"][t0_ns + _ns(point.time_from_start)] = np.array(
+                [p.x, p.y, p.z, v.x, v.y, v.z])
     elif contract.spec_of(topic) is contract.TRACK:
         out["tracks"].setdefault(topic, {})[_ns(msg.header.stamp)] = (
             _vec(msg.pose.pose.position), _vec(msg.twist.twist.linear))
@@ -289,7 +298,28 @@ def result_from_bag(path: str | Path, wall_time_s: float = math.nan,
                         stepping_wall_s=float(extra.get("stepping_wall_s", math.nan)),
                         timeseries=rec.columns(), decimate_s=s.output.decimate_s,
                         series_stride=rec.stride,
-                        record=record, figures_note=note, approximate=approximate)
+                        record=record, figures_note=note, approximate=approximate,
+                        **trajectory_of(s, data))
+
+
+def trajectory_of(s: Scenario, data: dict) -> dict:
+    """``trajectory`` and ``trajectory_info`` of a run from its published samples
+    (``debris/trajectory``; :func:`take_message`'s ``data``) and its last state: the run's
+    own sampled trajectory (``sim.dense.sampler_of_points``); {} without samples (a bag
+    recorded before the propagator published them, or ``output.sample_s`` and
+    ``pass_sample_s`` 0)."""
+    if not data["samples"]:
+        return {}
+    orbit = assembly.make_orbit_stepper(s)
+    states = data["states"]
+    last = None
+    if states:
+        t_last = max(states)
+        last = (t_last, states[t_last])
+    sampler = sampler_of_points(orbit.step_policy.models, s.station_names(),
+                                s.output.sample_s, s.output.pass_sample_s, s.output.max_rows,
+                                data["samples"], last)
+    return {"trajectory": sampler.columns(), "trajectory_info": sampler.describe()}
 
 
 def steps_of(s: Scenario, data: dict) -> tuple:

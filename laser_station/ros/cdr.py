@@ -16,6 +16,7 @@ elements. Padding is written as zeros.
 
 from __future__ import annotations
 
+import math
 import struct
 
 from geometry_msgs.msg import WrenchStamped
@@ -94,12 +95,43 @@ def joint_state(msg: JointState) -> bytes:
     return _ENCAPSULATION + bytes(out)
 
 
+def trajectory(t0_ns: int, samples) -> bytes:
+    """``debris/trajectory`` (trajectory_msgs/MultiDOFJointTrajectory) as CDR, from the
+    samples themselves: header stamped ``t0_ns`` (the step's start) in frame "eci", one joint
+    "debris", and a point per sample (t_ns, y (6,)): ``transforms[0].translation`` the
+    position (m, identity rotation), ``velocities[0].linear`` the velocity (m/s), no
+    accelerations, ``time_from_start`` t_ns - t0_ns (exact ns). Published as these bytes
+    (``Publisher.publish`` takes serialised data): a Python message of many points costs
+    rclpy a constructor per field."""
+    sec, nanosec = divmod(int(t0_ns), NS_PER_S)
+    out = bytearray(_STAMP_LEN.pack(sec, nanosec, 4) + b"eci\0")  # payload bytes 0-16
+    out += _LEN.pack(1) + _LEN.pack(7) + b"debris\0"  # joint_names: 16-31
+    out += b"\0" + _LEN.pack(len(samples))  # points: the count at 32-36
+    for t_ns, y in samples:
+        # Each point starts 4 past a multiple of 8 (36, 164, ...): the transforms' count (4),
+        # 7 doubles (8-aligned); the velocities' count, 4 of padding, 6 doubles; the
+        # accelerations' count (0), the duration (int32 sec, uint32 nanosec): 128 bytes.
+        d_sec, d_nanosec = divmod(int(t_ns) - int(t0_ns), NS_PER_S)
+        out += _POINT.pack(1, float(y[0]), float(y[1]), float(y[2]), 0.0, 0.0, 0.0, 1.0,
+                           1, float(y[3]), float(y[4]), float(y[5]), 0.0, 0.0, 0.0,
+                           0, d_sec, d_nanosec)
+    return _ENCAPSULATION + bytes(out)
+
+
+# One point of a MultiDOFJointTrajectory that starts 4 bytes past a multiple of 8.
+_POINT = struct.Struct("<I7dI4x6dIiI")
+NS_PER_S = 1_000_000_000
+
+
 ENCODERS = {Odometry: odometry, WrenchStamped: wrench_stamped, Clock: clock,
             JointState: joint_state}
 
 
 def serialize(msg) -> bytes:
-    """The message's CDR bytes: written directly for the types above, else rclpy's."""
+    """The message's CDR bytes: written directly for the types above, else rclpy's (bytes
+    already serialised are returned as they are)."""
+    if isinstance(msg, (bytes, bytearray)):
+        return bytes(msg)
     encode = ENCODERS.get(type(msg))
     return encode(msg) if encode is not None else serialize_message(msg)
 
@@ -140,3 +172,45 @@ def stamp_ns_from_cdr(data: bytes) -> int:
         raise ValueError("expected little-endian CDR (encapsulation 0x0001)")
     sec, nanosec = _STAMP.unpack_from(data, 4)
     return sec * 1_000_000_000 + nanosec
+
+
+def trajectory_from_cdr(data: bytes) -> tuple[int, list]:
+    """(stamp ns, [(t_ns, y (6,))]) of a raw ``debris/trajectory`` message written by any
+    publisher (any frame name and joint names; the first transform and velocity of each
+    point), little-endian CDR."""
+    t0_ns = stamp_ns_from_cdr(data)
+    pos = 12 + 4 + _U32.unpack_from(data, 12)[0]  # the frame_id's end, then joint_names
+    pos += -(pos - 4) % 4
+    names = _U32.unpack_from(data, pos)[0]
+    pos += 4
+    for _ in range(names):
+        pos += -(pos - 4) % 4
+        pos += 4 + _U32.unpack_from(data, pos)[0]
+    pos += -(pos - 4) % 4
+    n = _U32.unpack_from(data, pos)[0]
+    pos += 4
+    out = []
+    for _ in range(n):
+        pos += -(pos - 4) % 4
+        transforms = _U32.unpack_from(data, pos)[0]
+        pos += 4
+        pos += -(pos - 4) % 8
+        r = _VEC3.unpack_from(data, pos) if transforms else (math.nan,) * 3
+        pos += 56 * transforms
+        pos += -(pos - 4) % 4
+        twists = _U32.unpack_from(data, pos)[0]
+        pos += 4
+        pos += -(pos - 4) % 8
+        v = _VEC3.unpack_from(data, pos) if twists else (math.nan,) * 3
+        pos += 48 * twists
+        pos += -(pos - 4) % 4
+        accels = _U32.unpack_from(data, pos)[0]
+        pos += 4
+        if accels:
+            pos += -(pos - 4) % 8
+            pos += 48 * accels
+        pos += -(pos - 4) % 4
+        d_sec, d_nanosec = _STAMP.unpack_from(data, pos)
+        pos += 8
+        out.append((t0_ns + d_sec * NS_PER_S + d_nanosec, np.array(r + v)))
+    return t0_ns, out

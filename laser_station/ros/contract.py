@@ -101,6 +101,22 @@ LASER_BEAM = TopicSpec("laser/beam", "sensor_msgs/msg/JointState", QOS_LOCKSTEP,
                        "position[] their values (NaN optics without a track; heating held over "
                        "[t_k, t_k+1); the target's temperature at t_k)", per_station=True,
                        pulsed_only=True)
+# The dense output: one message per step taken, recorded (never awaited). Keep-last 100:
+# the propagator publishes one a step and waits for the recorder's acknowledgement of the
+# next state, so a reader holds one or two at most.
+QOS_SAMPLES = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.VOLATILE)
+TRAJECTORY = TopicSpec("debris/trajectory", "trajectory_msgs/msg/MultiDOFJointTrajectory",
+                       QOS_SAMPLES, "propagator", FRAME_ECI, "m, m/s, ns",
+                       "the dense output of the step from t_k (header.stamp) to t_k+1: the "
+                       "trajectory sampled inside it (output.sample_s, output.pass_sample_s; "
+                       "sim.dense), one point per sample in (t_k, t_k+1] (the first step's "
+                       "also at t_0), at header.stamp + time_from_start; "
+                       "transforms[0].translation the position (m), velocities[0].linear the "
+                       "velocity (m/s), eci; joint_names ['debris']; published after the "
+                       "step, before the state at t_k+1, only for a step with samples",
+                       lockstep=False)
 DRAG_FORCE = TopicSpec("drag/force", "geometry_msgs/msg/WrenchStamped", QOS_LOCKSTEP, "drag",
                        FRAME_ECI, "N", "atmospheric drag force on the debris (N) in eci")
 RECORDER_ACK = TopicSpec("recorder/ack", "std_msgs/msg/Header", QOS_LOCKSTEP, "recorder", "",
@@ -147,8 +163,8 @@ VIZ_ORBIT = TopicSpec("viz/orbit", "sensor_msgs/msg/JointState", QOS_VIEW, "reco
 
 VIEWER_TOPICS = (VIZ_MARKERS, VIZ_FIX, VIZ_ORBIT)
 
-TOPICS = (CLOCK, STATE, TRACK, LASER_FORCE, LASER_BEAM, DRAG_FORCE, RECORDER_ACK, SCENARIO,
-          SUMMARY, DIAGNOSTICS, *VIEWER_TOPICS)
+TOPICS = (CLOCK, STATE, TRAJECTORY, TRACK, LASER_FORCE, LASER_BEAM, DRAG_FORCE, RECORDER_ACK,
+          SCENARIO, SUMMARY, DIAGNOSTICS, *VIEWER_TOPICS)
 BY_NAME = {t.name: t for t in TOPICS}
 
 def bag_topic(name: str) -> str:
@@ -203,12 +219,12 @@ def spec_of(topic: str) -> TopicSpec:
 
 # Which contract topics each built-in role publishes and subscribes to.
 ROLE_ENDPOINTS = {
-    "propagator": {"pub": (CLOCK, STATE, SCENARIO, SUMMARY, DIAGNOSTICS),
+    "propagator": {"pub": (CLOCK, STATE, TRAJECTORY, SCENARIO, SUMMARY, DIAGNOSTICS),
                    "sub": (TRACK, LASER_FORCE, LASER_BEAM, DRAG_FORCE, RECORDER_ACK)},
     "tracker": {"pub": (TRACK, DIAGNOSTICS), "sub": (STATE,)},
     "laser": {"pub": (LASER_FORCE, LASER_BEAM, DIAGNOSTICS), "sub": (TRACK, STATE)},
     "drag": {"pub": (DRAG_FORCE, DIAGNOSTICS), "sub": (STATE,)},
     "recorder": {"pub": (RECORDER_ACK, DIAGNOSTICS, VIZ_MARKERS, VIZ_FIX, VIZ_ORBIT),
-                 "sub": (CLOCK, STATE, TRACK, LASER_FORCE, LASER_BEAM, DRAG_FORCE, SCENARIO,
-                         SUMMARY, DIAGNOSTICS)},
+                 "sub": (CLOCK, STATE, TRAJECTORY, TRACK, LASER_FORCE, LASER_BEAM, DRAG_FORCE,
+                         SCENARIO, SUMMARY, DIAGNOSTICS)},
 }

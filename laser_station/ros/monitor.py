@@ -55,6 +55,7 @@ class Monitor:
             self.node.destroy_subscription(self._summary_sub)
             self._summary_sub = None
         topics = ([(contract.STATE.name, contract.STATE),
+                   (contract.TRAJECTORY.name, contract.TRAJECTORY),
                    (contract.DRAG_FORCE.name, contract.DRAG_FORCE)]
                   + [(t, contract.TRACK) for t in contract.track_topics(s)]
                   + [(t, contract.LASER_FORCE) for t in contract.laser_topics(s)]
@@ -189,7 +190,7 @@ class Monitor:
             rec = bag.series_of(s, stamps, self.steps["states"], tracks, laser_f, drag_f,
                                 beams)
             series = dict(timeseries=rec.columns(), decimate_s=s.output.decimate_s,
-                          series_stride=rec.stride)
+                          series_stride=rec.stride, **bag.trajectory_of(s, self.steps))
             states = fig.sim_steps + 1  # the first state and one after each step
             if len(stamps) < states:
                 series["figures_note"] = (

@@ -262,3 +262,27 @@ class ReferenceSamples:
                          bool(on and laser_N.any()), laser_N))
         self.recorder.add(round(t_s * NS_PER_S), y6, rows, drag_N, None,
                           seen or any(r[3] for r in rows))
+
+
+def sampler_of_points(models: Sequence, names: Sequence[str], sample_s: float,
+                      pass_sample_s: float, max_rows: int, points: dict,
+                      last=None) -> TrajectorySampler:
+    """The sampler of a run whose samples were published (``debris/trajectory``: a
+    recording, or the orchestrator's monitor): the same rows as the run's own sampler.
+
+    ``points``: {t_ns: y (6,)}, every sample the run took (the first is its first state);
+    ``last``: (t_ns, y) of the run's last state, or None. Each sample is taken as the run's
+    sampler took it (its elevations and pass from the same ``fast.look``, the same thinning
+    at ``max_rows``), so :meth:`TrajectorySampler.columns` gives the run's own columns.
+    """
+    sampler = TrajectorySampler(models, names, sample_s, pass_sample_s, max_rows)
+    times = sorted(points)
+    if times:
+        sampler.start(times[0], points[times[0]])
+    for t_ns in times[1:]:
+        y = np.array(points[t_ns][:6], dtype=np.float64)
+        el = sampler.elevations_rad(t_ns / NS_PER_S, y)
+        sampler._add(int(t_ns), y, el, sampler.seen(el))
+    if last is not None:
+        sampler.finish(*last)
+    return sampler

@@ -54,6 +54,12 @@ def test_no_record_run_writes_the_series_and_plots_of_the_recorded_run(
     assert len(a["t_s"]) == len(b["t_s"]) == res.summary()["series"]["rows"]
     for name in a:
         np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+    # The dense output: the bag's samples (the recorder's) and the monitor's, the same rows.
+    ta = _series(tmp_path / "bag" / "trajectory.csv")
+    tb = _series(tmp_path / "none" / "trajectory.csv")
+    assert list(ta) == list(tb) and len(ta["t_s"]) > 20  # 556 s: 30 s apart, 1 s in the pass
+    for name in ta:
+        np.testing.assert_array_equal(ta[name], tb[name], err_msg=name)
     pngs = sorted(p.name for p in (tmp_path / "bag").glob("*.png"))
     assert pngs and pngs == sorted(p.name for p in (tmp_path / "none").glob("*.png"))
     assert all((tmp_path / "none" / n).stat().st_size > 10_000 for n in pngs)

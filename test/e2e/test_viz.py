@@ -1,7 +1,9 @@
 """The viewer's topics in a real run's bag, read with the independent ``mcap`` reader and
-rclpy's deserialiser: the scene follows the recorded steps (the debris marker where the state
-says, a beam exactly while the laser fires), the map point is the state's geodetic position,
-``report`` still reads the bag, and ``--no-viz`` leaves them out."""
+rclpy's deserialiser: the scene follows the recorded trajectory (the debris marker where the
+state or the dense-output sample of its time says, a beam exactly while the laser fires), the
+map point is its geodetic position, ``report`` still reads the bag, and ``--no-viz`` leaves
+them out. The recorder draws the cadence from the samples (``debris/trajectory``) and the
+firing changes from the steps, so a marker's time is a step's or a sample's."""
 
 from pathlib import Path
 
@@ -13,7 +15,12 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from laser_station.app.scene import Scene
 from laser_station.ros import bag, contract, orchestrator
-from laser_station.ros.cdr import force_from_cdr, stamp_ns_from_cdr, state_from_cdr
+from laser_station.ros.cdr import (
+    force_from_cdr,
+    stamp_ns_from_cdr,
+    state_from_cdr,
+    trajectory_from_cdr,
+)
 from laser_station.ros.orchestrator import RunPlan
 from laser_station.scenario import load_scenario
 
@@ -36,6 +43,31 @@ def read(bag_dir: Path) -> dict:
     return out
 
 
+def positions(topics: dict) -> dict:
+    """{t_ns: state (6,)} of every step and every sample of the bag."""
+    out = {}
+    for _, d in topics["debris/trajectory"]:
+        out.update(trajectory_from_cdr(d)[1])
+    out.update({stamp_ns_from_cdr(d): state_from_cdr(d) for _, d in topics["debris/state"]})
+    return out
+
+
+def held(topics: dict, topic: str, value):
+    """``held(t_ns)``: the values a drawing at t_ns may show of a step topic: the step's own
+    at a step's stamp, and the one held over the step that ends at t_ns or contains it (a
+    sample at a step's end is the end of that step's integration)."""
+    by_step = {stamp_ns_from_cdr(d): value(d) for _, d in topics[topic]}
+    stamps = sorted(by_step)
+
+    def at(t_ns):
+        out = [by_step[t_ns]] if t_ns in by_step else []
+        before = [k for k in stamps if k < t_ns]
+        if before:
+            out.append(by_step[before[-1]])
+        return out
+    return at
+
+
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     s = load_scenario(DEFAULT, SHORT)
@@ -47,11 +79,12 @@ def runs(tmp_path_factory):
     return s, on, off
 
 
-def test_scene_follows_the_recorded_steps(runs):
+def test_scene_follows_the_recorded_trajectory(runs):
     s, on, _ = runs
     topics = read(on.bag_path)
-    states = {stamp_ns_from_cdr(d): state_from_cdr(d) for _, d in topics["debris/state"]}
+    states = positions(topics)
     firing = {stamp_ns_from_cdr(d): any(force_from_cdr(d)) for _, d in topics["laser/force"]}
+    fired_at = held(topics, "laser/force", lambda d: any(force_from_cdr(d)))
     arrays = [(t, deserialize_message(d, MarkerArray)) for t, d in topics["viz/markers"]]
     assert len(arrays) >= 5
     beams = 0
@@ -65,7 +98,7 @@ def test_scene_follows_the_recorded_steps(runs):
         p = debris.pose.position
         np.testing.assert_allclose([p.x, p.y, p.z], states[stamp][:3], rtol=0, atol=1e-6)
         has_beam = any(m.ns == "beam" for m in rest)
-        assert has_beam == firing[stamp], stamp
+        assert has_beam in fired_at(stamp), stamp
         beams += has_beam
         assert {m.ns for m in rest} >= {"earth", "debris", "station", "label", "cone"}
     assert beams >= 1  # the short run fires: a beam is drawn at least at its start
@@ -81,7 +114,7 @@ def test_scene_follows_the_recorded_steps(runs):
 def test_map_point_is_the_states_geodetic_position(runs):
     s, on, _ = runs
     topics = read(on.bag_path)
-    states = {stamp_ns_from_cdr(d): state_from_cdr(d) for _, d in topics["debris/state"]}
+    states = positions(topics)
     scene = Scene.of(s)
     fixes = [deserialize_message(d, NavSatFix) for _, d in topics["viz/subsatellite"]]
     assert len(fixes) >= 10
@@ -112,25 +145,32 @@ def test_orbit_numbers_are_the_states_and_the_laser_force(runs):
     from laser_station.physics.orbits import perigee_apogee_radius_m
     s, on, _ = runs
     topics = read(on.bag_path)
-    states = {stamp_ns_from_cdr(d): state_from_cdr(d) for _, d in topics["debris/state"]}
+    states = positions(topics)
     forces = {stamp_ns_from_cdr(d): np.linalg.norm(force_from_cdr(d))
               for _, d in topics["laser/force"]}
+    force_at = held(topics, "laser/force", lambda d: np.linalg.norm(force_from_cdr(d)))
     msgs = [deserialize_message(d, JointState) for _, d in topics["viz/orbit"]]
     assert msgs and list(msgs[0].name) == ["perigee_altitude_km", "apogee_altitude_km",
                                            "height_km", "laser_force_N",
                                            f"elevation_deg@{s.station.name}"]
-    fired = 0
+    drawn = {}  # t_ns -> laser forces drawn at that time
     for m in msgs:
         t_ns = m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
         y = states[t_ns]
         rp, ra = perigee_apogee_radius_m(y[:3], y[3:])
         assert m.position[0] == pytest.approx((rp - R_EARTH_WGS84_m) / 1e3, abs=1e-9)
         assert m.position[1] == pytest.approx((ra - R_EARTH_WGS84_m) / 1e3, abs=1e-9)
-        assert m.position[3] == pytest.approx(forces[t_ns], rel=1e-12, abs=0)
+        assert any(m.position[3] == pytest.approx(f, rel=1e-12, abs=0)
+                   for f in force_at(t_ns)), t_ns
         assert -90.0 <= m.position[4] <= 90.0
-        fired += forces[t_ns] > 0
-    # Every firing step has its sample (the force plot shows each engagement whole).
-    assert fired == sum(1 for f in forces.values() if f > 0) > 0
+        drawn.setdefault(t_ns, []).append(m.position[3])
+    # Every firing step has its sample with its own force (the force plot shows each
+    # engagement whole).
+    firing = [t for t, f in forces.items() if f > 0]
+    assert firing
+    for t_ns in firing:
+        assert any(f == pytest.approx(forces[t_ns], rel=1e-12, abs=0)
+                   for f in drawn.get(t_ns, ())), t_ns
 
 
 def test_foxglove_layout_names_what_the_bag_has(runs):

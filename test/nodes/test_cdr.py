@@ -74,3 +74,29 @@ def test_other_types_go_through_rclpy():
         cdr.serialize(h), Header) == h
     text = String(data="the scenario as run")
     TYPESTORE.deserialize_cdr(cdr.serialize(text), "std_msgs/msg/String")  # the bag reads it
+
+
+@pytest.mark.parametrize("n", [0, 1, 5])
+def test_trajectory_bytes_are_rosbags_and_read_back(n):
+    """``debris/trajectory``: cdr.trajectory writes what the rosbags serialiser writes for
+    the same MultiDOFJointTrajectory, rclpy reads it, and trajectory_from_cdr gives the
+    samples back exactly (times in ns, doubles unchanged)."""
+    from trajectory_msgs.msg import MultiDOFJointTrajectory
+    t0_ns = 3_600_123_456_789
+    samples = [(t0_ns + k * 30_000_000_000 + 7 * (k == 0), RNG.normal(size=6) * 7e6)
+               for k in range(n)]
+    data = cdr.trajectory(t0_ns, samples)
+    name = "trajectory_msgs/msg/MultiDOFJointTrajectory"
+    msg = TYPESTORE.deserialize_cdr(data, name)
+    assert bytes(TYPESTORE.serialize_cdr(msg, name)) == data
+    assert msg.header.frame_id == "eci" and list(msg.joint_names) == ["debris"]
+    ros = deserialize_message(data, MultiDOFJointTrajectory)
+    assert len(ros.points) == n
+    stamp, back = cdr.trajectory_from_cdr(data)
+    assert stamp == t0_ns and len(back) == n
+    for (t, y), (t_back, y_back), p in zip(samples, back, ros.points):
+        assert t_back == t
+        assert (p.time_from_start.sec * 10**9 + p.time_from_start.nanosec) == t - t0_ns
+        np.testing.assert_array_equal(y_back, y)
+        tr, v = p.transforms[0].translation, p.velocities[0].linear
+        np.testing.assert_array_equal([tr.x, tr.y, tr.z, v.x, v.y, v.z], y)

@@ -165,3 +165,52 @@ def test_trajectory_is_bounded_by_max_rows():
     t = run.trajectory["t_s"][:-1]
     seen = run.trajectory["elevation_deg"][:-1] >= s.laser.min_elevation_deg
     assert np.allclose(t[~seen] % info["sample_s"], 0.0, rtol=0, atol=1e-9)
+
+
+def _circular(y0: np.ndarray):
+    """``state_at(t_ns)``: y0 turned about its orbit normal at its circular rate (a smooth
+    trajectory for the sampler's bookkeeping; no physics is asserted with it)."""
+    r0, v0 = y0[:3], y0[3:]
+    r, h = np.linalg.norm(r0), np.cross(r0, v0)
+    n = np.linalg.norm(v0) / r
+    e1, e3 = r0 / r, h / np.linalg.norm(h)
+    e2 = np.cross(e3, e1)
+
+    def state_at(t_ns: int) -> np.ndarray:
+        u = n * t_ns / 1e9
+        return np.concatenate([r * (np.cos(u) * e1 + np.sin(u) * e2),
+                               r * n * (-np.sin(u) * e1 + np.cos(u) * e2)])
+    return state_at
+
+
+@pytest.mark.parametrize("max_rows", [250_000, 300], ids=["whole", "thinned"])
+def test_published_samples_rebuild_the_samplers_rows(max_rows):
+    """What the propagator publishes (each step's samples as they are taken) and a reader
+    rebuilds with ``sampler_of_points`` (the bag, the monitor) are the sampler's own rows,
+    bit for bit, also when the rows reach max_rows and the cadences double."""
+    from laser_station.sim.dense import TrajectorySampler, sampler_of_points
+    s = load_scenario(DEFAULT)
+    models = assembly.make_orbit_stepper(s).step_policy.models
+    names = s.station_names()
+    state_at = _circular(assembly.initial_state(s))
+    own = TrajectorySampler(models, names, 30.0, 1.0, max_rows)
+    published = {0: state_at(0)}
+    own.start(0, published[0])
+    rng = np.random.default_rng(3)
+    t0 = 0
+    while t0 < 2 * 86400 * 10**9:
+        t1 = t0 + int(rng.uniform(1.0, 600.0) * 1e9)
+        seen = own.seen(own.elevations_rad(t0 / 1e9, state_at(t0))) or own.seen(
+            own.elevations_rad(t1 / 1e9, state_at(t1)))
+        for t_ns, y, _ in own.step(t0, t1, seen, state_at):
+            published[t_ns] = y
+        t0 = t1
+    own.finish(t0, state_at(t0))
+    rebuilt = sampler_of_points(models, names, 30.0, 1.0, max_rows, published,
+                                (t0, state_at(t0)))
+    a, b = own.columns(), rebuilt.columns()
+    assert list(a) == list(b) and len(a["t_s"]) > 100
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+    assert rebuilt.describe() == own.describe()
+    assert (own.thinned > 0) == (max_rows < 1000)

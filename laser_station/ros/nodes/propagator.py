@@ -4,6 +4,7 @@
 | --- | --- | --- | --- |
 | Output | ``/clock`` | rosgraph_msgs/Clock | simulation time t_k |
 | Output | ``debris/state`` | nav_msgs/Odometry | debris state at t_k, eci |
+| Output | ``debris/trajectory`` | trajectory_msgs/MultiDOFJointTrajectory | the samples inside the step from t_k (dense output), after it |
 | Output | ``laser_station/scenario`` | std_msgs/String | the scenario as run (YAML, latched) |
 | Output | ``laser_station/summary`` | std_msgs/String | the run's figures (JSON of ``sim.result.Figures``, latched), at the end |
 | Output | ``/diagnostics`` | diagnostic_msgs/DiagnosticArray | step rate, perigee |
@@ -23,7 +24,10 @@ resends a step that got no complete answer within ``resend_s`` (the first step w
 naming the silent topics and their publishers, after ``answer_timeout_s``. A laser waits for
 its station's track: when a laser topic is silent and no track stamped t_k came on that
 station's ``tracker/track`` either, the tracker is named first (the laser is not to blame).
-It refuses to step, and stops stepping, while another node publishes ``debris/state`` or
+After each step it samples the trajectory inside it (``sim.dense.TrajectorySampler``, as the
+in-process engine does, from the step's own held integration) and publishes the samples on
+``debris/trajectory`` before the next state, for the recorder and the viewer. It refuses to
+step, and stops stepping, while another node publishes ``debris/state`` or
 ``/clock`` on its domain (a second graph), naming that node.
 """
 
@@ -40,7 +44,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 import yaml
 
-from laser_station.ros import contract, convert
+from laser_station.ros import cdr, contract, convert
 from laser_station.ros.nodes.base import (
     EXIT_REFUSED,
     UNKNOWN_NODE,
@@ -53,6 +57,7 @@ from laser_station.ros.nodes.base import (
 )
 from laser_station.sim import assembly
 from laser_station.sim.barrier import StepBarrier
+from laser_station.sim.dense import TrajectorySampler
 from laser_station.sim.lockstep import StepError, TimeMaster
 
 _STAMP = struct.Struct("<iI")
@@ -126,8 +131,14 @@ class PropagatorNode(ScenarioNode):
         self.track_ns: dict[str, int | None] = dict.fromkeys(self.track_of.values())
         self.track_subs = [self.sub(contract.TRACK, self._track_cb(t), topic=t, raw=True)
                            for t in self.track_of.values()]
+        # The dense output, as the engine samples it (sim.engine.simulate); None: no samples.
+        dense = TrajectorySampler(self.tm.stepper.step_policy.models, s.station_names(),
+                                  s.output.sample_s, s.output.pass_sample_s, s.output.max_rows)
+        self.dense = dense if dense.enabled else None
+        self._first_sample = None
         self.clock_pub = self.pub(contract.CLOCK)
         self.state_pub = self.pub(contract.STATE)
+        self.trajectory_pub = self.pub(contract.TRAJECTORY)
         self.scenario_pub = self.pub(contract.SCENARIO)
         self.summary_pub = self.pub(contract.SUMMARY)
         self.watchdog = self.create_timer(0.05, self.on_watchdog)
@@ -219,6 +230,9 @@ class PropagatorNode(ScenarioNode):
                 self.scenario_pub.publish(String(data=self.scenario_yaml))
                 self.get_logger().info(f"graph connected; stepping (force topics "
                                        f"{self.force_topics}, acks {self.ack_topics})")
+                if self.dense is not None:  # the run's first state is a sample
+                    self.dense.start(self.tm.t_ns, self.tm.y)
+                    self._first_sample = (self.tm.t_ns, self.tm.y.copy())
                 self._publish_step()
             return
         self._status()  # a heartbeat also while a step waits for its answers (throttled)
@@ -316,7 +330,10 @@ class PropagatorNode(ScenarioNode):
             beams = None
             if self.tm.ledger.heat is not None:
                 beams = [self.barrier.data[t] if t else None for t in self.beam_topics]
+            t0_ns, seen0 = self.tm.t_ns, self._seen()
             self.tm.advance(self.barrier.ordered_forces(), self.laser_topics, beams)
+            if self.dense is not None:
+                self._publish_samples(t0_ns, seen0)
         except StepError as exc:
             self.fail(f"{exc}" if exc.culprit is None else
                       f"{exc} (from {self.publishers_of(exc.culprit)})")
@@ -327,6 +344,22 @@ class PropagatorNode(ScenarioNode):
                                    f"({self.barrier.resends} resends)")
         self._publish_step()
         self._status()
+
+    def _seen(self) -> bool:
+        """A station sees the debris at the current state (the ledger's passes)."""
+        return any(t.visible for t in self.tm.ledger.stations.values())
+
+    def _publish_samples(self, t0_ns: int, seen0: bool) -> None:
+        """The samples inside the step just taken from ``t0_ns`` (``sim.dense``, as
+        ``sim.engine.simulate`` takes them), on ``debris/trajectory`` (none: nothing)."""
+        points = [(t, y) for t, y, _ in self.dense.step(t0_ns, self.tm.t_ns,
+                                                         seen0 or self._seen(),
+                                                         self.tm.state_in_step)]
+        if self._first_sample is not None:
+            points.insert(0, self._first_sample)
+            self._first_sample = None
+        if points:
+            self.trajectory_pub.publish(cdr.trajectory(t0_ns, points))
 
     def _status(self) -> None:
         tm = self.tm
@@ -343,6 +376,10 @@ class PropagatorNode(ScenarioNode):
     def finish(self) -> None:
         """The stop condition holds and the final step is answered: publish the summary, exit 0."""
         fig = self.tm.figures()
+        if self._first_sample is not None:  # a run that ended before its first step
+            self.trajectory_pub.publish(cdr.trajectory(self._first_sample[0],
+                                                       [self._first_sample]))
+            self._first_sample = None
         self.summary_pub.publish(String(data=fig.to_json(
             {"stepping_wall_s": time.monotonic() - self._stepping_wall0})))
         self.publish_status(DiagnosticStatus.OK, "finished", {
@@ -351,6 +388,7 @@ class PropagatorNode(ScenarioNode):
         # heartbeat, seconds later, so this is not a full wait; the bag holds every step anyway
         # and the bag reader replays them through the same Ledger when the summary is missing).
         self.summary_pub.wait_for_all_acked(Duration(seconds=0.3))
+        self.trajectory_pub.wait_for_all_acked(Duration(seconds=0.3))
         self.get_logger().info(
             f"finished at t = {self.tm.t_s:.1f} s after {self.tm.steps} steps "
             f"({'de-orbited' if self.tm.reached else 'time limit'})")

@@ -3,10 +3,11 @@
 | | topic / name | type | meaning |
 | --- | --- | --- | --- |
 | Input | each of ``lockstep_topics`` | as the contract | recorded raw (CDR), one message per step |
+| Input | ``debris/trajectory`` | trajectory_msgs/MultiDOFJointTrajectory | the samples inside each step (dense output): recorded, in every mode, and drawn |
 | Input | ``laser_station/scenario``, ``laser_station/summary``, ``/diagnostics`` | std_msgs/String, DiagnosticArray | recorded |
-| Output | ``viz/markers``, ``viz/subsatellite``, ``viz/orbit`` | MarkerArray, NavSatFix, JointState | the viewer's scene, ground track and numbers to plot, drawn from the recorded steps (``_Viewer``) and recorded |
+| Output | ``viz/markers``, ``viz/subsatellite``, ``viz/orbit`` | MarkerArray, NavSatFix, JointState | the viewer's scene, ground track and numbers to plot, drawn from the samples and the steps (``_Viewer``) and recorded |
 | Output | ``recorder/ack`` | std_msgs/Header | stamped t_k once every lockstep topic of step k is received (``all``: written) |
-| Parameters | ``bag_path``, ``storage`` (mcap, sqlite3), ``lockstep_topics``, ``record`` (all, passes), ``viz``, ``markers_interval_s``, ``fix_interval_s``, ``quiet_markers_interval_s``, ``quiet_fix_interval_s`` | | |
+| Parameters | ``bag_path``, ``storage`` (mcap, sqlite3), ``lockstep_topics``, ``record`` (all, passes), ``viz``, ``markers_interval_s``, ``fix_interval_s``, ``quiet_after_s``, ``quiet_markers_interval_s``, ``quiet_fix_interval_s`` | | |
 
 A message on ``/clock`` or ``debris/state`` while that subscription is matched with more than one
 publisher (a second graph on the domain) is refused: the node fails, naming the publishers,
@@ -23,8 +24,9 @@ the scenario epoch).
 (``sim.result.SeriesRule`` with ``output.decimate_s``: every step in a pass and the steps
 beside it, one step per interval outside); every step is still acknowledged. A step's messages
 are held until the next step is complete (the rule looks one step ahead), so the last step is
-written when the summary arrives or the node stops; the latched scenario, the summary and
-``/diagnostics`` are always written. The bag's ``custom_data`` holds the mode, the decimation
+written when the summary arrives or the node stops; the latched scenario, the summary,
+``/diagnostics`` and the samples (``debris/trajectory``, at their step's stamp) are always
+written. The bag's ``custom_data`` holds the mode, the decimation
 and the count of steps acknowledged (``ros.bag.RECORD_KEY``, ...), for the reader.
 """
 
@@ -41,9 +43,16 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 from std_msgs.msg import Header
 
+from laser_station.physics.constants import SECONDS_PER_DAY_s
 from laser_station.ros import contract, convert, viz
 from laser_station.ros.bag import DECIMATE_KEY, RECORD_KEY, STEPS_KEY
-from laser_station.ros.cdr import force_from_cdr, serialize, stamp_ns_from_cdr, state_from_cdr
+from laser_station.ros.cdr import (
+    force_from_cdr,
+    serialize,
+    stamp_ns_from_cdr,
+    state_from_cdr,
+    trajectory_from_cdr,
+)
 from laser_station.ros.nodes.base import (
     UNNAMED,
     ScenarioNode,
@@ -110,6 +119,11 @@ class RecorderNode(ScenarioNode):
         for topic in self.lockstep_topics:
             spec = contract.spec_of(topic)  # a station's topics and extra force topics too
             self._record(topic, spec, lockstep=True)
+        # The dense output: never awaited, written at its stamp (the step's start) in every mode.
+        self.connections[contract.TRAJECTORY.name] = self.writer.add_connection(
+            contract.bag_topic(contract.TRAJECTORY.name), contract.TRAJECTORY.msg_type,
+            typestore=self.typestore)
+        self.subs.append(self.sub(contract.TRAJECTORY, self._on_samples, raw=True))
         self._record(contract.SCENARIO.name, contract.SCENARIO, lockstep=False)
         self._record(contract.SUMMARY.name, contract.SUMMARY, lockstep=False)
         self._record(contract.DIAGNOSTICS.name, contract.DIAGNOSTICS, lockstep=False)
@@ -120,6 +134,8 @@ class RecorderNode(ScenarioNode):
                 "markers_interval_s", 120.0, "simulated time between two marker arrays (s)"),
                 param("fix_interval_s", 60.0, "simulated time between two sub-satellite "
                       "points (s)"),
+                param("quiet_after_s", SECONDS_PER_DAY_s, "record passes: the quiet intervals apply "
+                      "from this much simulated time on (s)"),
                 param("quiet_markers_interval_s", 10800.0, "record passes: outside passes, "
                       "a marker array this often (s of simulated time)"),
                 param("quiet_fix_interval_s", 600.0, "record passes: outside passes, a "
@@ -204,6 +220,14 @@ class RecorderNode(ScenarioNode):
                                 force=False)
         return cb
 
+    def _on_samples(self, data: bytes) -> None:
+        """A step's samples (``debris/trajectory``): written at the step's stamp, drawn."""
+        self.writer.write(self.connections[contract.TRAJECTORY.name], stamp_ns_from_cdr(data),
+                          data)
+        if self.viz is not None:
+            self.viz.samples(data)
+        self.messages += 1
+
     def _second_graph(self, topic: str) -> None:
         """A message on ``topic`` while a second publisher is matched: fail, naming the
         publishers once the graph knows their names (at most ``UNNAMED_GRACE_s`` later; the
@@ -280,21 +304,25 @@ class RecorderNode(ScenarioNode):
 class _Viewer:
     """The recorder's drawing of the viewer's topics (``app.scene``, ``ros.viz``).
 
-    From the state and laser forces of each complete step: a marker array when
-    ``markers_interval_s`` of simulated time have passed since the last one or a station
-    starts or stops firing (so every beam shows, however short), a NavSatFix every
-    ``fix_interval_s``, and ``viz/orbit`` with each of them and at every step while a laser
-    fires. With ``record: passes`` (long runs) outside passes a marker array comes every
-    ``quiet_markers_interval_s`` (3 h) and a map point every ``quiet_fix_interval_s`` (600 s):
-    a marker array is about 7 kB; 30 days at 600 km (500 W/m^2) add 6.8 MB to a 10.1 MB bag
-    (511 arrays, 4139 map points, 4506 plot samples; measured). Each is serialised once,
-    published (raw) and written into the bag at its step's time. Drawn here, not in a node of
-    its own: another reader of the lockstep's topics cost the graph 10-20 % of its steps per
-    second on two cores (measured, bench/bench_graph.py --viz-only), this costs it under 10 %.
+    From the samples inside each step (``debris/trajectory``, the dense output: 30 s apart, 1 s
+    in passes by default) and the laser forces held over the step: a marker array at the first
+    sample of every ``markers_interval_s`` of simulated time (120 s), a NavSatFix at the first
+    of every ``fix_interval_s`` (60 s), and ``viz/orbit`` with each of them; from the steps: a
+    marker array where a station starts or stops firing (so every beam shows, however short)
+    and ``viz/orbit`` at every step while a laser fires. A run without samples
+    (``output.sample_s`` and ``pass_sample_s`` 0) draws all of it from the steps. With
+    ``record: passes`` (long runs), from ``quiet_after_s`` (a day) on and outside passes, a
+    marker array comes every ``quiet_markers_interval_s`` (3 h) and a map point every
+    ``quiet_fix_interval_s`` (600 s): a marker array is about 7 kB; 30 days at 600 km (500 W/m^2)
+    added 6.8 MB to a 10.1 MB bag (511 arrays, 4139 map points, 4506 plot samples; measured
+    when they were drawn from the steps). Each is serialised once, published (raw) and
+    written into the bag at its time. Drawn here, not in a node of its own: another reader of
+    the lockstep's topics cost the graph 10-20 % of its steps per second on two cores
+    (measured, bench/bench_graph.py --viz-only), this costs it under 10 %.
     """
 
     def __init__(self, node: "RecorderNode", s, markers_interval_s: float,
-                 fix_interval_s: float, quiet_markers_interval_s: float,
+                 fix_interval_s: float, quiet_after_s: float, quiet_markers_interval_s: float,
                  quiet_fix_interval_s: float):
         from laser_station.app.scene import Scene
         self.node = node
@@ -304,11 +332,18 @@ class _Viewer:
         self.latest: dict[str, bytes] = {}
         self.markers_ns = round(float(markers_interval_s) * convert.NS_PER_S)
         self.fix_ns = round(float(fix_interval_s) * convert.NS_PER_S)
+        self.quiet_after_ns = round(float(quiet_after_s) * convert.NS_PER_S)
         self.quiet_ns = (round(float(quiet_fix_interval_s) * convert.NS_PER_S),
                          round(float(quiet_markers_interval_s) * convert.NS_PER_S))
         self.last_markers_ns = self.last_fix_ns = None
         self.shown = None
         self.arrays = 0
+        # The samples draw the cadence; the steps only the firing changes (and the steps of
+        # a run without samples).
+        self.dense = s.output.sample_s > 0 or s.output.pass_sample_s > 0
+        self.quiet = node.record == "passes"
+        self._orbit = assembly.make_orbit_stepper(s) if self.quiet else None
+        self.held: dict[int, tuple] = {}  # step stamp -> (forces, firing) held over it
         # Per viewer topic: its publisher and its connection in the bag.
         self.out = {spec.name: (node.pub(spec), node.writer.add_connection(
             contract.bag_topic(spec.name), spec.msg_type, typestore=node.typestore))
@@ -322,36 +357,76 @@ class _Viewer:
         pub.publish(data)
         self.node.writer.write(conn, t_ns, data)
 
-    def step(self, t_ns: int, active: bool | None = None) -> None:
-        """Draw what step ``t_ns`` is due for; ``active`` False (``record: passes``, outside
-        passes and firing): the quiet intervals."""
+    def _forces(self) -> tuple[list, list[bool]]:
+        """Each station's laser force of the newest step, and whether it fires."""
         forces = [force_from_cdr(self.latest[t]) if t in self.latest else (0.0, 0.0, 0.0)
                   for t in self.laser_topics]
-        firing = [bool(f[0] or f[1] or f[2]) for f in forces]
-        fix_ns, markers_ns = (self.quiet_ns if active is False
-                              else (self.fix_ns, self.markers_ns))
-        due_fix = self.last_fix_ns is None or t_ns - self.last_fix_ns >= fix_ns
-        due_markers = (self.last_markers_ns is None or firing != self.shown
-                       or t_ns - self.last_markers_ns >= markers_ns)
-        # The numbers to plot: with every map point, and every step while a laser fires.
-        due_orbit = due_fix or due_markers or any(firing)
-        if not due_orbit:
-            return
+        return forces, [bool(f[0] or f[1] or f[2]) for f in forces]
+
+    def _draw(self, t_ns: int, y, forces, firing, fix: bool, markers: bool) -> None:
+        """``viz/orbit`` at (t_ns, y), and the map point and the marker array if asked."""
         t_s = t_ns / convert.NS_PER_S
-        y = state_from_cdr(self.latest[contract.STATE.name])
         lat_deg, lon_deg, height_m = self.scene.subsatellite(t_s, y)
         names, values = self.scene.figures(t_s, y, height_m)
         names.insert(3, "laser_force_N")
         values.insert(3, float(np.linalg.norm(np.sum(np.asarray(forces, float), axis=0))))
         self._emit(contract.VIZ_ORBIT, t_ns, viz.orbit_state(t_ns, names, values))
-        if due_fix:
+        if fix:
             self._emit(contract.VIZ_FIX, t_ns, viz.navsat_fix(t_ns, lat_deg, lon_deg, height_m))
-            self.last_fix_ns = t_ns
-        if due_markers:
+        if markers:
             self._emit(contract.VIZ_MARKERS, t_ns,
                        viz.marker_array(t_ns, self.scene.shapes(t_s, y, firing)))
-            self.last_markers_ns, self.shown = t_ns, firing
+            self.shown = firing
             self.arrays += 1
+
+    def step(self, t_ns: int, active: bool | None = None) -> None:
+        """Draw what step ``t_ns`` is due for; ``active`` False (``record: passes``, outside
+        passes and firing): the quiet intervals (for a run without samples)."""
+        forces, firing = self._forces()
+        if self.dense:
+            self.held[t_ns] = (forces, firing)
+            for old in [k for k in self.held if k < t_ns][:-4]:
+                del self.held[old]  # a step's samples come right after it
+            change = self.shown is None or firing != self.shown
+            if change or any(firing):
+                y = state_from_cdr(self.latest[contract.STATE.name])
+                self._draw(t_ns, y, forces, firing, fix=False, markers=change)
+            return
+        quiet = active is False and t_ns >= self.quiet_after_ns
+        fix_ns, markers_ns = self.quiet_ns if quiet else (self.fix_ns, self.markers_ns)
+        due_fix = self.last_fix_ns is None or t_ns - self.last_fix_ns >= fix_ns
+        due_markers = (self.last_markers_ns is None or firing != self.shown
+                       or t_ns - self.last_markers_ns >= markers_ns)
+        # The numbers to plot: with every map point, and every step while a laser fires.
+        if not (due_fix or due_markers or any(firing)):
+            return
+        y = state_from_cdr(self.latest[contract.STATE.name])
+        self._draw(t_ns, y, forces, firing, due_fix, due_markers)
+        if due_fix:
+            self.last_fix_ns = t_ns
+        if due_markers:
+            self.last_markers_ns = t_ns
+
+    def samples(self, data: bytes) -> None:
+        """Draw what the samples of a step (a raw ``debris/trajectory``) are due for: the
+        first sample in each interval of simulated time (a slot: t // interval)."""
+        t0_ns, points = trajectory_from_cdr(data)
+        forces, firing = self.held.get(t0_ns) or self._forces()
+        for t_ns, y in points:
+            fix_ns, markers_ns = self.fix_ns, self.markers_ns
+            if (self.quiet and t_ns >= self.quiet_after_ns and not any(firing)
+                    and not any(self._orbit.visible(t_ns / convert.NS_PER_S, y))):
+                fix_ns, markers_ns = self.quiet_ns
+            due_fix = self.last_fix_ns is None or t_ns // fix_ns > self.last_fix_ns // fix_ns
+            due_markers = (self.last_markers_ns is None
+                           or t_ns // markers_ns > self.last_markers_ns // markers_ns)
+            if not (due_fix or due_markers):
+                continue
+            self._draw(t_ns, y, forces, firing, due_fix, due_markers)
+            if due_fix:
+                self.last_fix_ns = t_ns
+            if due_markers:
+                self.last_markers_ns = t_ns
 
 
 def main(args=None) -> int:
