@@ -136,6 +136,8 @@ class Checker:
         from laser_station.ros import transport
         from laser_station.ros.nodes.base import PrivateNode
         self.role, self.s, self.timeout_s = role, s, timeout_s
+        self.proc = None  # the node's process (wait_for_node)
+        self.answered = 0  # steps it answered
         self.out = output_topic(role)
         # The node's environment (transport, ROS_LOG_DIR in the check's folder) while rclpy
         # starts here: nothing is written to ~/.ros/log.
@@ -173,12 +175,12 @@ class Checker:
         """Wait until the node publishes our output topic and subscribes to its inputs."""
         inputs = [contract.STATE.name] + ([contract.TRACK.name] if self.role == "laser" else [])
         end = time.monotonic() + start_timeout_s
+        self.proc = proc
 
         def exited() -> bool:
             if proc.poll() is None:
                 return False
-            self.violation(f"the node exited with status {proc.poll()} before it joined the "
-                           "graph")
+            self.violation(exit_before_answer(proc.poll()))
             return True
 
         while time.monotonic() < end:
@@ -217,15 +219,22 @@ class Checker:
                 los, vrel = step.track
             self.track_pub.publish(convert.track_msg(step.t_ns, self.s.station.name, los, vrel))
         end = time.monotonic() + self.timeout_s
-        while time.monotonic() < end and not self.answers:
+        while time.monotonic() < end and not self.answers and not self.gone():
             self.spin(0.02)
         if self.answers:
             self.spin(0.3)  # a second answer to the same step would show up by now
         return list(self.answers)
 
+    def gone(self) -> bool:
+        """The node's process has exited (its exit is the violation, not the steps it then
+        could not answer)."""
+        return self.proc is not None and self.proc.poll() is not None
+
     def check_answers(self, step: Step, answers: list, nan_track: bool = False,
                       most: int = 1) -> None:
         where = f"{self.out.name}, {step.label}"
+        if answers:
+            self.answered += 1
         if not answers:
             self.violation(f"{where}: no answer within {self.timeout_s:g} s (a missed step)")
             return
@@ -291,6 +300,8 @@ class Checker:
             # The laser also gets a lost track in the middle of the pass.
             nan_track = self.role == "laser" and k == resend_at + 2 and step.track is not None
             answers = self.send(step, nan_track)
+            if not answers and self.gone():
+                return  # the exit is said once (check), not as every step it left unanswered
             self.check_answers(step, answers, nan_track)
             if k == resend_at and answers:
                 again = self.send(step, nan_track)
@@ -310,6 +321,12 @@ class Checker:
 
     def close(self) -> None:
         self._private.close()
+
+
+def exit_before_answer(code) -> str:
+    """The violation of a node that exited before it answered a step (it did not start, or
+    refused its scenario)."""
+    return f"the node exited with status {code} before it answered a step"
 
 
 def _same(a, b) -> bool:
@@ -389,8 +406,11 @@ def _check_in(work: Path, role: str, command: str | None, s: Scenario, domain_id
                 checker.run_script(script(s))
             if proc.poll() is not None:
                 if joined:  # an exit before that is said by wait_for_node
-                    checker.violation(f"the node exited with status {proc.poll()} during the "
-                                      "check")
+                    # A node that refuses its scenario once built may have shown its
+                    # endpoints first (on a loaded machine, for seconds): the same line.
+                    checker.violation(
+                        f"the node exited with status {proc.poll()} during the check"
+                        if checker.answered else exit_before_answer(proc.poll()))
             else:
                 os.killpg(proc.pid, signal.SIGINT)
                 try:

@@ -59,20 +59,42 @@ def cli():
 
 @pytest.fixture
 def silence():
-    """``silence(proc, pid)``: SIGSTOP the node ``pid`` (alive, but silent) and wait for the
-    run ``proc`` to end; the node is resumed whatever happens. Returns (seconds from the stop
-    to the run's end, the run's stderr)."""
-    def stop_and_wait(proc, pid: int, timeout_s: float = 60.0):
+    """``silence(proc, pid, log)``: SIGSTOP the node ``pid`` (alive, but silent) and wait for
+    the run ``proc`` to end; the node is resumed whatever happens. Returns (seconds from the
+    stop to the propagator's naming of the silence in its ``log`` (its "no answer to step"
+    line; None if it never came), seconds from the stop to the run's end, the run's stderr).
+
+    The naming is what the run promises (after ``answer_timeout_s``, 5 s); the end also holds
+    stopping the frozen node (SIGINT, then SIGKILL) and writing the outputs, which a loaded
+    machine stretches (30 s beside two busy loops and two test suites, where the naming took
+    6 s)."""
+    def stop_and_wait(proc, pid: int, log, timeout_s: float = 120.0):
+        import threading
+        result = {}
+        waiter = threading.Thread(target=lambda: result.update(
+            err=proc.communicate(timeout=timeout_s)[1]), daemon=True)
         os.kill(pid, signal.SIGSTOP)
         t0 = time.monotonic()
+        named_s = None
         try:
-            _, err = proc.communicate(timeout=timeout_s)
+            waiter.start()
+            while waiter.is_alive():
+                if named_s is None and log.exists() and "no answer to step" in log.read_text(
+                        errors="replace"):
+                    named_s = time.monotonic() - t0
+                waiter.join(0.05)
+            if named_s is None and log.exists() and "no answer to step" in log.read_text(
+                    errors="replace"):
+                named_s = time.monotonic() - t0
         finally:
             try:
                 os.kill(pid, signal.SIGCONT)
             except ProcessLookupError:
                 pass
-        return time.monotonic() - t0, err
+        if "err" not in result:
+            proc.kill()
+            raise AssertionError(f"the run did not end within {timeout_s:g} s of the stop")
+        return named_s, time.monotonic() - t0, result["err"]
     return stop_and_wait
 
 

@@ -107,3 +107,26 @@ def test_silent_node_misses_steps():
                           capture_output=True, text=True, cwd=ROOT, timeout=180)
     assert proc.returncode == 1
     assert "no answer within 1 s (a missed step)" in proc.stdout, proc.stdout
+
+
+def test_node_that_joins_then_refuses_is_said_once():
+    """A node that shows its endpoints, then exits 1 before answering (a plug-in that refuses
+    its scenario once built; on a loaded machine the Phipps example does this for seconds):
+    one line, the same as for a node that exits before joining, and no missed steps for
+    the steps it was no longer there to answer (check-node stopped sending at its exit)."""
+    refusing = (f"{PY} -c \"import rclpy, sys, time; from geometry_msgs.msg import "
+                "WrenchStamped; from nav_msgs.msg import Odometry; rclpy.init(); "
+                "n = rclpy.create_node('refusing'); "
+                "n.create_publisher(WrenchStamped, 'drag/force', 10); "
+                "n.create_subscription(Odometry, 'debris/state', lambda m: None, 10); "
+                "end = time.monotonic() + 3.0\n"
+                "while time.monotonic() < end: rclpy.spin_once(n, timeout_sec=0.05)\n"
+                "sys.exit('refusing: no scenario of mine')\"")
+    proc = subprocess.run([PY, "-m", "laser_station.cli", "check-node", "drag", refusing,
+                           "--timeout", "20"],
+                          capture_output=True, text=True, cwd=ROOT, timeout=180)
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert proc.stdout.splitlines() == [
+        "violation: the node exited with status 1 before it answered a step",
+        "drag: 1 contract violation(s)"], proc.stdout
+    assert "refusing: no scenario of mine" in proc.stderr

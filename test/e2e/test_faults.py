@@ -423,8 +423,8 @@ def test_a_stopped_tracker_is_named_not_the_laser(tmp_path, cli, silence):
     _wait_stepping(proc, out / "logs" / "propagator.log")
     time.sleep(1.0)
     pids = json.loads((out / "pids.json").read_text())
-    ended_s, err = silence(proc, pids["tracker"])
-    assert ended_s < 20.0
+    named_s, _, err = silence(proc, pids["tracker"], out / "logs" / "propagator.log")
+    assert named_s is not None and named_s < 15.0  # answer_timeout_s 5 s, and room for load
     assert proc.returncode == orchestrator.EXIT_FAILED, err
     line = _error_line(err)
     assert "node propagator exited with status 1" in line, line

@@ -13,6 +13,7 @@ import sys
 import time
 
 import numpy as np
+import procs  # test/procs.py
 import pytest
 
 from laser_station.ros import bag, orchestrator, processes, roles, transport
@@ -129,8 +130,13 @@ def test_killed_node_is_named_and_the_partial_bag_reads(tmp_path, cli):
     pids = json.loads((out / "pids.json").read_text())
     os.kill(pids["tracker"], signal.SIGKILL)
     t0 = time.monotonic()
-    _, err = proc.communicate(timeout=60)
+    # The death is seen and the rest of the graph stopped within seconds (the propagator
+    # gone); the run's end also holds reading the bag and drawing the plots of thousands of
+    # steps, which a loaded machine stretches (29 s beside two busy loops and two suites).
+    while procs.running(pids["propagator"]) and time.monotonic() - t0 < 60.0:
+        time.sleep(0.05)
     assert time.monotonic() - t0 < 15.0
+    _, err = proc.communicate(timeout=120)
     assert proc.returncode != 0
     assert "tracker" in err, err
     partial = bag.result_from_bag(out / "bag")
@@ -194,8 +200,9 @@ def test_silent_node_is_named_within_seconds(tmp_path, cli, silence):
     pids = json.loads((out / "pids.json").read_text())
     for pid in pids.values():  # UDP only: no node holds a port of Fast DDS's shared memory
         assert transport.shared_memory_ports(pid) == [], pid
-    ended_s, err = silence(proc, pids["drag"])  # alive, but silent
-    assert ended_s < 20.0
+    # alive, but silent
+    named_s, _, err = silence(proc, pids["drag"], out / "logs" / "propagator.log")
+    assert named_s is not None and named_s < 15.0  # answer_timeout_s 5 s, and room for load
     assert proc.returncode != 0
     assert "drag/force" in err and "/drag" in err, err
     assert bag.result_from_bag(out / "bag").interrupted

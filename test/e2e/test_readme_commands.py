@@ -150,5 +150,5 @@ def test_phipps_refuses_the_default_scenario_in_one_line(ran):
     # traceback of int(), and a bare python that was the venv's (PATH's has no laser_station).
     assert f"node log (last lines): {REFUSAL}\n" in proc.stderr, proc.stderr
     assert proc.stdout.splitlines() == [
-        "violation: the node exited with status 1 before it joined the graph",
+        "violation: the node exited with status 1 before it answered a step",
         "laser: 1 contract violation(s)"]

@@ -263,9 +263,10 @@ def reduced_run(tmp_path_factory):
 
 
 @pytest.mark.slow  # the reduced reproduction: about 11 s
-def test_reduced_full_mode_writes_everything_quickly(reduced_run):
-    out, wall = reduced_run
-    assert wall < 60.0
+def test_reduced_full_mode_writes_everything(reduced_run):
+    # No wall-time bound: a timed unit test fails on a loaded machine (88 s beside two busy
+    # loops and other work, 11 s idle); speed belongs to bench/.
+    out, _ = reduced_run
     names = json.loads((out / "results.json").read_text())["figures"]
     assert len(names) == 14
     for name in ["REPORT.md", "results.json"] + names:
