@@ -191,26 +191,23 @@ def trajectory_from_cdr(data: bytes) -> tuple[int, list]:
     pos += 4
     out = []
     for _ in range(n):
-        pos += -(pos - 4) % 4
-        transforms = _U32.unpack_from(data, pos)[0]
-        pos += 4
-        pos += -(pos - 4) % 8
-        r = _VEC3.unpack_from(data, pos) if transforms else (math.nan,) * 3
-        pos += 56 * transforms
-        pos += -(pos - 4) % 4
-        twists = _U32.unpack_from(data, pos)[0]
-        pos += 4
-        pos += -(pos - 4) % 8
-        v = _VEC3.unpack_from(data, pos) if twists else (math.nan,) * 3
-        pos += 48 * twists
-        pos += -(pos - 4) % 4
-        accels = _U32.unpack_from(data, pos)[0]
-        pos += 4
-        if accels:
-            pos += -(pos - 4) % 8
-            pos += 48 * accels
+        r, pos = _first_vec3(data, pos, 56)  # transforms: Transform (translation, rotation)
+        v, pos = _first_vec3(data, pos, 48)  # velocities: Twist (linear, angular)
+        _, pos = _first_vec3(data, pos, 48)  # accelerations
         pos += -(pos - 4) % 4
         d_sec, d_nanosec = _STAMP.unpack_from(data, pos)
         pos += 8
         out.append((t0_ns + d_sec * NS_PER_S + d_nanosec, np.array(r + v)))
     return t0_ns, out
+
+
+def _first_vec3(data: bytes, pos: int, size: int) -> tuple[tuple, int]:
+    """A sequence at ``pos`` of elements of ``size`` bytes (doubles, 8-aligned): the first
+    element's first three doubles (NaN for an empty sequence) and the offset after it."""
+    pos += -(pos - 4) % 4
+    count = _U32.unpack_from(data, pos)[0]
+    pos += 4
+    if not count:
+        return (math.nan,) * 3, pos
+    pos += -(pos - 4) % 8
+    return _VEC3.unpack_from(data, pos), pos + size * count

@@ -95,13 +95,19 @@ def test_broken_tracker_does_not_conform(mode, fragment, checked):
         proc.stdout.splitlines()[-1]
 
 
+def _mute_drag(name: str, then: str) -> str:
+    """A drag node's command: endpoints on drag/force and debris/state, no answer ever; then
+    ``then`` (Python, lines after the node ``n`` is made)."""
+    return (f"{PY} -c \"import rclpy, sys, time; from geometry_msgs.msg import WrenchStamped; "
+            f"from nav_msgs.msg import Odometry; rclpy.init(); n = rclpy.create_node('{name}'); "
+            "n.create_publisher(WrenchStamped, 'drag/force', 10); "
+            "n.create_subscription(Odometry, 'debris/state', lambda m: None, 10)\n"
+            f"{then}\"")
+
+
 def test_silent_node_misses_steps():
     """A node that publishes the topic but never answers: every step is missed."""
-    silent = (f"{PY} -c \"import rclpy, sys; from geometry_msgs.msg import WrenchStamped; "
-              "from nav_msgs.msg import Odometry; rclpy.init(); n = rclpy.create_node('mute'); "
-              "n.create_publisher(WrenchStamped, 'drag/force', 10); "
-              "n.create_subscription(Odometry, 'debris/state', lambda m: None, 10); "
-              "rclpy.spin(n)\"")
+    silent = _mute_drag("mute", "rclpy.spin(n)")
     proc = subprocess.run([PY, "-m", "laser_station.cli", "check-node", "drag", silent,
                            "--timeout", "1"],
                           capture_output=True, text=True, cwd=ROOT, timeout=180)
@@ -114,14 +120,9 @@ def test_node_that_joins_then_refuses_is_said_once():
     its scenario once built; on a loaded machine the Phipps example does this for seconds):
     one line, the same as for a node that exits before joining, and no missed steps for
     the steps it was no longer there to answer (check-node stopped sending at its exit)."""
-    refusing = (f"{PY} -c \"import rclpy, sys, time; from geometry_msgs.msg import "
-                "WrenchStamped; from nav_msgs.msg import Odometry; rclpy.init(); "
-                "n = rclpy.create_node('refusing'); "
-                "n.create_publisher(WrenchStamped, 'drag/force', 10); "
-                "n.create_subscription(Odometry, 'debris/state', lambda m: None, 10); "
-                "end = time.monotonic() + 3.0\n"
-                "while time.monotonic() < end: rclpy.spin_once(n, timeout_sec=0.05)\n"
-                "sys.exit('refusing: no scenario of mine')\"")
+    refusing = _mute_drag("refusing", "end = time.monotonic() + 3.0\n"
+                          "while time.monotonic() < end: rclpy.spin_once(n, timeout_sec=0.05)\n"
+                          "sys.exit('refusing: no scenario of mine')")
     proc = subprocess.run([PY, "-m", "laser_station.cli", "check-node", "drag", refusing,
                            "--timeout", "20"],
                           capture_output=True, text=True, cwd=ROOT, timeout=180)
