@@ -3,8 +3,9 @@
 The sub-satellite point is the eci position rotated to ecef by GMST (an ``EarthRotation``
 from ``orbit.epoch_utc``, UT1 = UTC) and turned into WGS84 geodetic latitude and longitude
 (``physics.passes.subsatellite_point``). The positions are the run's dense samples
-(``result.trajectory``, 30 s apart, 1 s in passes) or, without them, the time series' rows
-with two-body states every :data:`~laser_station.app.plots.FILL_STEP_S` in between
+(``result.trajectory``, 30 s apart, 1 s in passes) or, without them, the time series' rows;
+either with two-body states every :data:`~laser_station.app.plots.FILL_STEP_S` in between
+where they are further apart (a long run's thinned samples, the rows)
 (``physics.orbits.kepler_propagate`` from the earlier row: over a 600 s step J2 moves the
 target about 3 km off its two-body arc, 0.03 deg on the map, below a line's width).
 
@@ -50,7 +51,8 @@ def filled_rows(t_s, r_eci_m, v_eci_m_s, step_s: float):
     from laser_station.physics.orbits import kepler_propagate
     t_s = np.asarray(t_s, float)
     dt = np.diff(t_s)
-    extra = np.maximum(0, np.ceil(dt / step_s).astype(int) - 1)
+    # 1e-6: samples step_s apart to the float's last digits are not split.
+    extra = np.maximum(0, np.ceil(dt / step_s - 1e-6).astype(int) - 1)
     if extra.sum() == 0:
         return t_s, r_eci_m
     row = np.repeat(np.arange(dt.size), extra)
@@ -63,14 +65,15 @@ def filled_rows(t_s, r_eci_m, v_eci_m_s, step_s: float):
 
 
 def track_samples(result: SimResult, until_s: float):
-    """(t_s, r_eci_m) up to ``until_s``: the dense samples, or the rows filled in."""
+    """(t_s, r_eci_m) up to ``until_s``: the dense samples, or the rows, filled in where they
+    are further apart than :data:`~laser_station.app.plots.FILL_STEP_S` (a long run's
+    samples are thinned to the memory bound: a year's are 240 s apart, more than
+    :data:`MAX_JOIN_S`, and would draw no line)."""
     traj = plots.trajectory_of(result)
     src = traj if traj is not None else result.timeseries
     t = np.asarray(src["t_s"], float)
     keep = t <= until_s
     r = np.stack([np.asarray(src[k], float)[keep] for k in ("x_m", "y_m", "z_m")])
-    if traj is not None:
-        return t[keep], r
     v = np.stack([np.asarray(src[k], float)[keep] for k in ("vx_m_s", "vy_m_s", "vz_m_s")])
     return filled_rows(t[keep], r, v, plots.FILL_STEP_S)
 

@@ -80,21 +80,81 @@ def station_series(result: SimResult) -> list[dict]:
     return out
 
 
+def laser_values(la: dict) -> list[tuple[str, str]]:
+    """A laser's key values as (prefix, value) pairs, the text ``prefix + value``: Cm and the
+    intensity at the target (the intensity model), or the pulse energy, rate, duration,
+    wavelength and aperture (pulsed); and epsilon."""
+    from laser_station.physics.laser import average_intensity_from_pulses_W_m2
+    if la["model"] == "pulsed":
+        out = [("pulsed ", f"{la['pulse_energy_J']:g} J"),
+               ("", f"{la['repetition_rate_Hz']:g} Hz"),
+               ("", f"{la['pulse_duration_s'] * 1e9:.3g} ns"),
+               ("", f"{la['wavelength_m'] * 1e6:.4g} µm"),
+               ("aperture ", f"{la['aperture_m']:g} m")]
+    else:
+        intensity_W_m2 = (la["intensity_W_m2"] if la["intensity_from"] == "direct" else float(
+            average_intensity_from_pulses_W_m2(la["pulse_duration_ns"] * 1e-9,
+                                               la["peak_intensity_W_m2"],
+                                               la["repetition_rate_Hz"])))
+        out = [("Cm ", f"{la['coupling_N_per_W'] * 1e5:g} dyne/W"),
+               ("", f"{intensity_W_m2 / 1e4:.4g} W/cm²")]
+    return out + [("eps ", f"{la['min_elevation_deg']:g} deg")]
+
+
+def laser_text(sc: dict) -> str:
+    """The laser's key values (:func:`laser_values`); in a network each value followed by the
+    stations whose own laser keys give another, e.g. ``eps 10 deg (mendeleevo 20 deg)``."""
+    base = laser_values(sc["laser"])
+    own = [(st["name"], laser_values({**sc["laser"], **st.get("laser", {})}))
+           for st in sites_of(sc)]
+    if any(len(v) != len(base) or v[0][0] != base[0][0] for _, v in own):
+        # Stations of both models: each station's laser in full.
+        return "; ".join(f"{n}: " + ", ".join(p + x for p, x in v) for n, v in own)
+    parts = []
+    for k, (prefix, value) in enumerate(base):
+        other = [f"{n} {v[k][1]}" for n, v in own if v[k][1] != value]
+        parts.append(prefix + value + (f" ({', '.join(other)})" if other else ""))
+    return ", ".join(parts)
+
+
+def orbit_text(result: SimResult) -> str:
+    """The orbit: the altitude or elements and the inclination; a catalogued target's
+    catalogue number and element epoch, with its start perigee x apogee and inclination (the
+    time series' first row)."""
+    o, cols = result.scenario["orbit"], result.timeseries
+    if o.get("tle_line1") or o.get("omm_file"):
+        target = getattr(result, "target", None) or {}
+        source = "TLE" if o.get("tle_line1") else "OMM"
+        text = (f"NORAD {target['norad_id']} ({source} of "
+                f"{str(target['element_epoch_utc'])[:10]})" if "norad_id" in target
+                else f"catalogued target ({source})")
+        if len(cols.get("t_s", ())):
+            r = np.array([float(cols[k][0]) for k in ("x_m", "y_m", "z_m")])
+            v = np.array([float(cols[k][0]) for k in ("vx_m_s", "vy_m_s", "vz_m_s")])
+            h = np.cross(r, v)
+            inc_deg = math.degrees(math.acos(max(-1.0, min(1.0, h[2] / np.linalg.norm(h)))))
+            text += (f", start {float(cols['perigee_altitude_km'][0]):.0f} x "
+                     f"{float(cols['apogee_altitude_km'][0]):.0f} km, i {inc_deg:.1f} deg")
+        return text
+    if o.get("altitude_km") is not None:
+        return f"{o['altitude_km']:g} km, i {o['inclination_deg']:g} deg"
+    return (f"a {o['semi_major_axis_km']:g} km, e {o['eccentricity']:g}, "
+            f"i {o['inclination_deg']:g} deg")
+
+
 def run_title(result: SimResult) -> str:
-    """What was run, in two lines: the stations, target, orbit, laser; then the outcome."""
+    """What was run, in three lines: the scenario's name (``output.name``: its file's, unless
+    it sets one), the stations, the target and its orbit; the laser's key values; the
+    outcome."""
+    from laser_station.scenario import cut_text
     sc = result.scenario
+    name = (sc.get("output") or {}).get("name")
     names = [s["name"] for s in sites_of(sc)]
     listed = ", ".join(names[:4]) + (", ..." if len(names) > 4 else "")
     where = f"station {names[0]}" if len(names) == 1 else f"{len(names)} stations ({listed})"
-    d, la, o = sc["debris"], sc["laser"], sc["orbit"]
-    if o.get("tle_line1"):
-        orbit = "TLE target"
-    elif o.get("altitude_km") is not None:
-        orbit = f"{o['altitude_km']:g} km, i {o['inclination_deg']:g} deg"
-    else:
-        orbit = f"a {o['semi_major_axis_km']:g} km, i {o['inclination_deg']:g} deg"
-    what = (f"{where}; {d['mass_kg']:g} kg {d['shape']}, {orbit}; "
-            f"Cm {la['coupling_N_per_W'] * 1e5:g} dyne/W, eps {la['min_elevation_deg']:g} deg")
+    d = sc["debris"]
+    what = ((f"scenario '{cut_text(name, 40)}': " if name else "")
+            + f"{where}; {d['mass_kg']:g} kg {d['shape']}, {orbit_text(result)}")
     _, unit_s, _ = time_axis([], result)
     unit = "days" if unit_s > 3600.0 else "h"
     if result.deorbited:
@@ -102,7 +162,7 @@ def run_title(result: SimResult) -> str:
     else:
         outcome = f"not de-orbited in {result.final_t_s / unit_s:.2f} {unit}"
     n = result.engagements
-    return f"{what}\n{outcome}, {n} engagement{'' if n == 1 else 's'}"
+    return f"{what}\n{laser_text(sc)}\n{outcome}, {n} engagement{'' if n == 1 else 's'}"
 
 
 def _save(plt, fig, out_dir: Path, name: str) -> Path:
@@ -113,34 +173,41 @@ def _save(plt, fig, out_dir: Path, name: str) -> Path:
 
 
 def daily_mean(t_s, values) -> tuple[np.ndarray, np.ndarray]:
-    """(mid-day in days, each day's time mean of ``values``): each sample weighted by the
-    time to the next (the rows of a pass are dense, those outside one per decimate_s)."""
+    """(each day's mean time in days, each day's time mean of ``values``): each sample
+    weighted by the time to the next (the rows of a pass are dense, those outside one per
+    decimate_s). A day the run covers in part is placed at the mean of its own samples'
+    times, not at noon, so that the curve ends where the run does."""
     t_s = np.asarray(t_s, float)
     day = np.floor(t_s / SECONDS_PER_DAY_s).astype(int)
     held_s = np.diff(t_s, append=t_s[-1])
     total = np.bincount(day, weights=held_s)
     has = total > 0
     mean = np.bincount(day, weights=held_s * np.asarray(values, float))[has] / total[has]
-    return np.flatnonzero(has) + 0.5, mean
+    when_s = np.bincount(day, weights=held_s * t_s)[has] / total[has]
+    return when_s / SECONDS_PER_DAY_s, mean
+
+
+def perigee_apogee_series(result: SimResult) -> tuple[np.ndarray, dict]:
+    """(t_s, {"perigee_altitude_km", "apogee_altitude_km"}): osculating, above the equatorial
+    radius, from the dense samples where the run has them, else the time series' rows."""
+    from laser_station.physics.orbits import perigee_apogee_radius_m
+    traj = trajectory_of(result)
+    if traj is None:
+        cols = result.timeseries
+        return np.asarray(cols["t_s"], float), {
+            k: np.asarray(cols[k], float) for k in ("perigee_altitude_km", "apogee_altitude_km")}
+    r = np.stack([np.asarray(traj[k], float) for k in ("x_m", "y_m", "z_m")])
+    v = np.stack([np.asarray(traj[k], float) for k in ("vx_m_s", "vy_m_s", "vz_m_s")])
+    rp_m, ra_m = perigee_apogee_radius_m(r, v)
+    return np.asarray(traj["t_s"], float), {
+        "perigee_altitude_km": (rp_m - R_EARTH_WGS84_m) / 1e3,
+        "apogee_altitude_km": (ra_m - R_EARTH_WGS84_m) / 1e3}
 
 
 def figure_altitude(plt, result: SimResult):
     """Perigee and apogee altitude (osculating, above the equatorial radius), engagements
     marked, the target; from the dense samples where the run has them."""
-    from laser_station.physics.orbits import perigee_apogee_radius_m
-    cols = result.timeseries
-    traj = trajectory_of(result)
-    if traj is not None:
-        r = np.stack([np.asarray(traj[k], float) for k in ("x_m", "y_m", "z_m")])
-        v = np.stack([np.asarray(traj[k], float) for k in ("vx_m_s", "vy_m_s", "vz_m_s")])
-        rp_m, ra_m = perigee_apogee_radius_m(r, v)
-        t_src = np.asarray(traj["t_s"], float)
-        series = {"perigee_altitude_km": (rp_m - R_EARTH_WGS84_m) / 1e3,
-                  "apogee_altitude_km": (ra_m - R_EARTH_WGS84_m) / 1e3}
-    else:
-        t_src = np.asarray(cols["t_s"], float)
-        series = {k: np.asarray(cols[k], float)
-                  for k in ("perigee_altitude_km", "apogee_altitude_km")}
+    t_src, series = perigee_apogee_series(result)
     t_h, unit_s, t_label = time_axis(t_src, result)
     spans = [(a / unit_s, b / unit_s) for a, b in result.engagement_intervals_s]
     target_km = result.scenario["stop"]["perigee_altitude_km"]
@@ -204,9 +271,10 @@ def figure_elevation(plt, result: SimResult):
         key = f"elevation_deg{st['suffix']}"
         if long_run:
             t_peak_s, peak_deg, fired = pass_peaks(result, st)
-            ax.plot(t_peak_s[~fired] / unit_s, peak_deg[~fired], ".", color="tab:gray", ms=3,
+            ms = 3 if t_peak_s.size > 200 else 6  # a few passes: dots that show
+            ax.plot(t_peak_s[~fired] / unit_s, peak_deg[~fired], ".", color="tab:gray", ms=ms,
                     label="pass peak (no firing)")
-            ax.plot(t_peak_s[fired] / unit_s, peak_deg[fired], ".", color="tab:orange", ms=3,
+            ax.plot(t_peak_s[fired] / unit_s, peak_deg[fired], ".", color="tab:orange", ms=ms,
                     label="pass peak (fired)")
         elif traj is not None and key in traj:
             ax.plot(np.asarray(traj["t_s"], float) / unit_s, traj[key], color="tab:gray",
@@ -256,58 +324,90 @@ def grid_shape(n: int) -> tuple[int, int]:
     return int(math.ceil(n / cols)), cols
 
 
-def figure_engagements(plt, result: SimResult):
-    """The first engagements (at most :data:`MAX_ENGAGEMENT_PANELS`) in a grid: elevation and
-    perigee around each, firing shaded; the title says "first N of M" when there are more."""
+#: The engagements plot shows this much time (s) before each engagement and after it.
+ENGAGEMENT_MARGIN_S = 240.0
+
+
+def window_series(result: SimResult, st: dict, a_s: float, b_s: float) -> dict:
+    """The geometric elevation at station ``st`` (deg) and the perigee altitude (km) from
+    ``a_s`` to ``b_s``: the time series' rows and the dense samples together, in time order,
+    each exact at its own time (the samples are thinned in a long run, the rows are every step
+    of a pass: together they draw the pass and the firing at the finer of the two)."""
     cols = result.timeseries
     t = np.asarray(cols["t_s"], float)
+    sel = (t >= a_s) & (t <= b_s)
+    parts = [(t[sel], st["geometric"][sel], np.asarray(cols["perigee_altitude_km"])[sel])]
     traj = trajectory_of(result)
+    key = f"elevation_deg{st['suffix']}"
+    if traj is not None and key in traj:
+        tt, perigee = perigee_apogee_series(result)
+        near = (tt >= a_s) & (tt <= b_s)
+        parts.append((tt[near], np.asarray(traj[key], float)[near],
+                      perigee["perigee_altitude_km"][near]))
+    t_all = np.concatenate([p[0] for p in parts])
+    t_all, first = np.unique(t_all, return_index=True)  # sorted; a row kept over a sample
+    return {"t_s": t_all,
+            "elevation_deg": np.concatenate([p[1] for p in parts])[first],
+            "perigee_altitude_km": np.concatenate([p[2] for p in parts])[first]}
+
+
+def figure_engagements(plt, result: SimResult):
+    """The first engagements (at most :data:`MAX_ENGAGEMENT_PANELS`) in a grid: elevation and
+    perigee around each (:func:`window_series`), the tracked elevation at the steps, firing
+    shaded; the title says "first N of M" when there are more."""
+    cols = result.timeseries
+    t = np.asarray(cols["t_s"], float)
     every = result.engagement_intervals_s
     spans = every[:MAX_ENGAGEMENT_PANELS]
     rows_n, cols_n = grid_shape(len(spans))
     fig, axes = plt.subplots(rows_n, cols_n, figsize=(max(8.0, 4.6 * cols_n), 1.8 + 3.4 * rows_n),
                              squeeze=False, constrained_layout=True)
     stations = station_series(result)
+    _, unit_s, _ = time_axis([], result)
+    unit = "days" if unit_s > 3600.0 else "h"
+    margin_s = ENGAGEMENT_MARGIN_S
     twin0 = None
     for k, (a, b) in enumerate(spans):
         ax = axes.ravel()[k]
-        sel = (t >= a - 240.0) & (t <= b + 240.0)
+        sel = (t >= a - margin_s) & (t <= b + margin_s)
         k0 = int(np.searchsorted(t, a))
         # The station that fired at the start of this engagement (the first one if several).
         st = next((st for st in stations if k0 < len(t) and st["firing"][k0]), stations[0])
-        key = f"elevation_deg{st['suffix']}"
-        if traj is not None and key in traj:
-            tt = np.asarray(traj["t_s"], float)
-            near = (tt >= a - 240.0) & (tt <= b + 240.0)
-            ax.plot(tt[near] - a, np.asarray(traj[key])[near], color="tab:gray",
-                    label="elevation (geometry)")
-        else:
-            ax.plot(t[sel] - a, st["geometric"][sel], color="tab:gray",
-                    label="elevation (geometry)")
+        near = window_series(result, st, a - margin_s, b + margin_s)
+        ax.plot(near["t_s"] - a, near["elevation_deg"], color="tab:gray",
+                label="elevation (geometry)")
         ax.plot(t[sel] - a, st["tracked"][sel], ".-", color="tab:blue", ms=3,
                 label="tracked (steps)")
         ax.axhline(st["eps_deg"], color="k", ls="--", lw=0.8, label="epsilon")
         ax.axvspan(0.0, b - a, color="tab:orange", alpha=0.4, label="firing")
+        for c, d in every:  # another engagement (another station's) moving the same perigee
+            if (c, d) != (a, b) and d >= a - margin_s and c <= b + margin_s:
+                ax.axvspan(max(c, a - margin_s) - a, min(d, b + margin_s) - a, color="tab:orange",
+                           alpha=0.15, hatch="//", label="another engagement")
         ax.set_xlabel("time from engagement start (s)")
         ax.set_ylabel(f"elevation at {st['name']} (deg)")
         ax.set_ylim(-10, 90)
         ax2 = ax.twinx()
         twin0 = ax2 if k == 0 else twin0
-        ax2.plot(t[sel] - a, np.asarray(cols["perigee_altitude_km"])[sel], color="tab:red",
-                 label="perigee altitude")
+        ax2.plot(near["t_s"] - a, near["perigee_altitude_km"], color="tab:red",
+                 label="perigee altitude (osculating)")
         ax2.set_ylabel("perigee altitude (km)", color="tab:red")
         ax2.ticklabel_format(useOffset=False, axis="y")
         ax.set_title(f"{k + 1}: {b - a:.1f} s at {st['name']}, "
-                     f"start {a / 3600.0:.3f} h after the epoch", fontsize=9)
+                     f"start {a / unit_s:.3f} {unit} after the epoch", fontsize=9)
         ax.grid(alpha=0.3)
     for ax in axes.ravel()[len(spans):]:
         ax.set_visible(False)
-    shown = (f"first {len(spans)} of {len(every)} engagements" if len(every) > len(spans)
-             else f"all {len(every)} engagement{'' if len(every) == 1 else 's'}")
-    fig.suptitle(f"{run_title(result)}\n{shown}", fontsize=10)
-    handles, labels = axes.ravel()[0].get_legend_handles_labels()
-    h2, l2 = twin0.get_legend_handles_labels()
-    fig.legend(handles + h2, labels + l2, loc="outside lower center", ncols=3, fontsize=9)
+    if len(every) > len(spans):  # the outcome line of the title counts them otherwise
+        fig.suptitle(f"{run_title(result)}\nfirst {len(spans)} of {len(every)} engagements",
+                     fontsize=10)
+    else:
+        fig.suptitle(run_title(result), fontsize=10)
+    seen = {}  # each label once, from whichever panel has it ("another engagement": some)
+    for ax in [*axes.ravel()[:len(spans)], twin0]:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            seen.setdefault(lab, h)
+    fig.legend(list(seen.values()), list(seen), loc="outside lower center", ncols=3, fontsize=9)
     return fig
 
 
@@ -347,6 +447,7 @@ def figure_stations(plt, result: SimResult):
     ax2.margins(y=0.2)
     for ax in (ax1, ax2):
         ax.set_xticks(x, names)
+        ax.set_xlim(-0.7, len(names) - 0.3)  # one station: bars of a usual width, not the panel's
         ax.grid(axis="y", alpha=0.3)
     fig.suptitle(run_title(result), fontsize=10)
     fig.legend(*ax1.get_legend_handles_labels(), loc="outside lower center", ncols=2,
@@ -408,20 +509,20 @@ def figure_campaign(plt, result: SimResult):
     if days <= 60:
         ax1.bar(x - w / 2, passes, w, color="tab:gray", label="passes (above epsilon)")
         ax1.bar(x + w / 2, engaged, w, color="tab:orange", label="engagements")
-    else:  # a bar per day side by side is unreadable: passes behind (one filled staircase),
-        # engagements in front (one narrow line a day): a patch per day cost a second a year
-        ax1.stairs(passes, np.arange(days + 1) - 0.5, fill=True, color="tab:gray",
-                   label="passes (above epsilon)")
-        px_per_day = 0.85 * 10.0 * 110.0 / days  # the axes' width in pixels at dpi 110
-        ax1.vlines(x, 0, engaged, color="tab:orange", label="engagements",
-                   lw=max(0.5, 0.6 * px_per_day * 72.0 / 110.0))
+    else:  # a bar per day side by side is unreadable (and a patch per day cost a second a
+        # year): engagements one filled staircase, passes its outline over it, so that a day
+        # with as many engagements as passes still shows both
+        edges = np.arange(days + 1) - 0.5
+        ax1.stairs(engaged, edges, fill=True, color="tab:orange", label="engagements")
+        ax1.stairs(passes, edges, color="0.25", lw=0.9, label="passes (above epsilon)")
     ax1.set_xlim(-0.6, days - 0.4)
     ax1.xaxis.get_major_locator().set_params(integer=True)
     ax1.set_ylabel("count per day (by start)")
     ax1.yaxis.get_major_locator().set_params(integer=True)
     ax1.set_title(f"{result.passes} passes, {result.engagements} engagements in "
                   f"{result.final_t_s / SECONDS_PER_DAY_s:.1f} days", fontsize=10)
-    ax1.legend(loc="upper right", fontsize=8)
+    ax1.margins(y=0.25)  # room for the legend above the counts
+    ax1.legend(loc="upper right", fontsize=8, ncols=2)
     ax1.grid(axis="y", alpha=0.3)
     t_d = t_s / SECONDS_PER_DAY_s
     scale, unit = (1.0, "m/s") if result.delta_v_laser_m_s >= 1.0 else (1e3, "mm/s")
@@ -433,15 +534,17 @@ def figure_campaign(plt, result: SimResult):
                   f"{unit})", fontsize=10)
     ax2.legend(loc="upper left", fontsize=8)
     ax2.grid(alpha=0.3)
-    ax3.plot(t_d, cols["perigee_altitude_km"], color="tab:red", lw=0.5, alpha=0.3,
-             label="perigee (osculating, at the rows)")
-    ax3.plot(*daily_mean(t_s, cols["perigee_altitude_km"]), color="tab:red", lw=1.6,
+    t_src, series = perigee_apogee_series(result)
+    perigee_km = series["perigee_altitude_km"]
+    ax3.plot(t_src / SECONDS_PER_DAY_s, perigee_km, color="tab:red", lw=0.5, alpha=0.3,
+             label="perigee (osculating)")
+    ax3.plot(*daily_mean(t_src, perigee_km), color="tab:red", lw=1.6,
              label="perigee (daily mean)")
-    ax3.axhline(result.scenario["stop"]["perigee_altitude_km"], color="k", ls="--", lw=0.8,
-                label="target")
-    ax3.set_ylabel("perigee altitude (km)")
+    target_km = result.scenario["stop"]["perigee_altitude_km"]
+    ax3.axhline(target_km, color="k", ls="--", lw=0.8, label=f"target {target_km:g} km")
+    ax3.set_ylabel("osculating perigee altitude (km)")
     ax3.set_xlabel("time since epoch (days)")
-    ax3.legend(loc="upper right", fontsize=8)
+    ax3.legend(loc="best", fontsize=8)
     ax3.grid(alpha=0.3)
     fig.suptitle(run_title(result), fontsize=10)
     return fig

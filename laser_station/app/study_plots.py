@@ -25,6 +25,9 @@ COUNT_FIGURES = frozenset({"engagements", "passes"})
 #: run's 1 m/s, the integrator's relative tolerance).
 NOISE_FLOOR = {"final_perigee_altitude_km": 1e-3, "deorbit_time_h": 1.0 / 3600.0,
                "delta_v_laser_m_s": 1e-6}
+#: What each distribution's two parameters are (``--vary KEY=DIST:A:B``).
+PARAM_NAMES = {"normal": ("mean", "sd"), "uniform": ("low", "high"),
+               "lognormal": ("mu of ln x", "sigma of ln x")}
 #: The unit of each figure with a noise floor (the suffix of its name).
 FLOOR_UNIT = {"final_perigee_altitude_km": "km", "deorbit_time_h": "h",
               "delta_v_laser_m_s": "m/s"}
@@ -53,6 +56,15 @@ def noise_note(name: str, label: str, y) -> str | None:
     unit = FLOOR_UNIT[name]
     return (f"{label}:\n{np.median(ok):.6g} {unit} in every run\n(spread {np.ptp(ok):.2g} "
             f"{unit}, below the noise floor {floor:.3g} {unit}:\nnot a result, not plotted)")
+
+
+def _math_multiplier(ax) -> None:
+    """A numeric axis's common factor as x10^n (matplotlib writes "1e-5" at its end, easy
+    to read as a tick)."""
+    for axis in (ax.xaxis, ax.yaxis):
+        fmt = axis.get_major_formatter()
+        if hasattr(fmt, "set_useMathText"):
+            fmt.set_useMathText(True)
 
 
 def _note(ax, text: str) -> None:
@@ -91,6 +103,7 @@ def figure_sweep(plt, axes, runs, outcomes, title: str = ""):
             if name in COUNT_FIGURES:
                 ax.yaxis.get_major_locator().set_params(integer=True)
             ax.ticklabel_format(useOffset=False, axis="y")
+            _math_multiplier(ax)
             ax.grid(alpha=0.3)
     else:
         a, b = axes
@@ -134,7 +147,8 @@ def figure_montecarlo(plt, dists, runs, outcomes, title: str = ""):
     """Histograms of the sampled values and of the figures, with the 5/50/95th percentiles;
     a note for a figure that is numerical noise (:func:`noise_note`)."""
     panels = [(d.key, np.array([r[d.key] for r in runs]), key_label(d.key)) for d in dists]
-    drawn_from = {d.key: f"drawn: {d.kind} {d.params[0]:g}, {d.params[1]:g}" for d in dists}
+    drawn_from = {d.key: f"drawn: {d.kind}, " + ", ".join(
+        f"{what} {v:g}" for what, v in zip(PARAM_NAMES[d.kind], d.params)) for d in dists}
     panels += [(name, figure_array(outcomes, name), figure_label(name, label))
                for name, label in PLOT_FIGURES]
     cols = 3
@@ -165,6 +179,7 @@ def figure_montecarlo(plt, dists, runs, outcomes, title: str = ""):
         ax.yaxis.get_major_locator().set_params(integer=True)
         if name in COUNT_FIGURES:
             ax.xaxis.get_major_locator().set_params(integer=True)
+        _math_multiplier(ax)
         ax.grid(alpha=0.3)
     for ax in axs.ravel()[len(panels):]:
         ax.set_visible(False)
@@ -185,10 +200,11 @@ def plot_montecarlo(path: Path, dists, runs, outcomes, title: str = "") -> Path:
     return Path(path)
 
 
-def study_title(scenario_path, command: str, keys, n_runs: int, overrides=()) -> str:
-    """What a study ran: the scenario's name (its file's stem), the varied keys with units,
-    the run count, and the ``--set`` overrides."""
-    name = Path(scenario_path).stem
+def study_title(scenario_path, command: str, keys, n_runs: int, overrides=(),
+                name: str | None = None) -> str:
+    """What a study ran: the scenario's name (``name``: its ``output.name``; without one its
+    file's stem), the varied keys with units, the run count, and the ``--set`` overrides."""
+    name = name or Path(scenario_path).stem
     varied = ", ".join(key_label(k) for k in keys)
     text = f"{command} of scenario '{name}' over {varied}: {n_runs} runs"
     if overrides:

@@ -99,7 +99,8 @@ def _study_written(args, sweep, out_dir, keys, runs, outcomes, jobs, workers, wa
     stopped = [i for i, o in enumerate(outcomes) if o.get("interrupted")]
     failed = [i for i, o in enumerate(outcomes) if o["error"] and i not in stopped]
     from laser_station.app.study_plots import study_title
-    title = study_title(args.scenario, args.command, keys, len(runs), args.overrides)
+    title = study_title(args.scenario, args.command, keys, len(runs), args.overrides,
+                        name=base["output"]["name"])
     extra = {}
     if args.command == "sweep":
         plot = sweep.plot_sweep(out_dir / "sweep.png", axes, runs, outcomes, title)

@@ -92,7 +92,9 @@ def load_scenario(source: str | Path | dict | None = None,
     Parameters
     ----------
     source : path, dict or None
-        A YAML file, an already parsed mapping, or None for the schema defaults.
+        A YAML file, an already parsed mapping, or None for the schema defaults. A file
+        that sets no ``output.name`` is named after itself (its stem: ``default`` for
+        ``config/default.yaml``).
     overrides : list of "section.key=value" strings, or a {dotted_key: value} dict
         Applied after the file (``--set``).
 
@@ -158,6 +160,8 @@ def load_scenario(source: str | Path | dict | None = None,
                     and not Path(value).expanduser().is_absolute():
                 value = str(Path(source).parent / value)  # beside the scenario file
             flat[f"{section}.{key}"] = value
+    if source is not None and not isinstance(source, dict) and "output.name" not in flat:
+        flat["output.name"] = Path(source).stem  # the plots' titles say which file was run
     if isinstance(overrides, dict):
         flat.update(overrides)
     else:

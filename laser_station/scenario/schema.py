@@ -292,6 +292,9 @@ class Output:
                               "debris at or above its epsilon): one sample per this much "
                               "simulated time; 0: only the sample_s cadence there too",
                               lo=0.0, hi=1.0e7)
+    name: str = _p(None, "", "the scenario's name in the plots' titles and summary.json; null: "
+                   "the scenario file's name without .yaml (none without a file)",
+                   nullable=True, kind="str")
 
 
 @dataclass(frozen=True)

@@ -26,4 +26,7 @@ def test_the_first_pass_is_nearly_overhead_about_ten_minutes_after_the_epoch():
 
 
 def test_the_schema_defaults_are_the_default_scenario():
-    assert load_scenario(None).to_dict() == load_scenario(DEFAULT).to_dict()
+    # Every value but the name, which the file's is (output.name: "default").
+    assert load_scenario(DEFAULT).output.name == "default"
+    assert load_scenario(None).to_dict() == load_scenario(DEFAULT,
+                                                          {"output.name": None}).to_dict()

@@ -133,6 +133,91 @@ def test_every_figure_has_units_and_says_what_was_run(which, request):
         assert sites[0]["name"] in title or f"{len(sites)} stations" in title, name
 
 
+def test_the_title_names_the_scenario_file_and_the_values_it_was_run_with(tmp_path,
+                                                                           network_run):
+    """The title's first words are the scenario's name: its file's (``output.name``, filled
+    by load_scenario from the file's stem), or the name the scenario sets; then the values
+    run, a network's per-station laser keys beside the common ones."""
+    title = plots.run_title(network_run)
+    assert title.startswith("scenario 'network': 3 stations (metsahovi, potsdam, mendeleevo)")
+    # network.yaml: Cm 2e-6 N/W (0.2 dyne/W), 5e5 W/m^2 (50 W/cm^2), Potsdam's 1e6 W/m^2,
+    # epsilon 10 deg, Mendeleevo's 20 deg.
+    assert "Cm 0.2 dyne/W, 50 W/cm² (potsdam 100 W/cm²), eps 10 deg (mendeleevo 20 deg)" \
+        in title
+    for name, fig in _run_figures(network_run).items():
+        assert "scenario 'network'" in _title_of(fig), name
+    # A file of another name, the same scenario: that name, in every mode's result.
+    copy = tmp_path / "three_ilrs_sites.yaml"
+    copy.write_text(NETWORK.read_text())
+    run = _run(copy, ["stop.max_duration_s=600"])
+    assert run.scenario["output"]["name"] == "three_ilrs_sites"
+    assert plots.run_title(run).startswith("scenario 'three_ilrs_sites': 3 stations")
+    assert run.summary()["scenario"]["output"]["name"] == "three_ilrs_sites"
+    # A name the scenario sets (or --set) is kept; the name travels in the scenario's dict
+    # (the bag's scenario topic, a study's runs), so a loaded dict keeps it too.
+    named = load_scenario(copy, ["output.name=ILRS trio"])
+    assert named.output.name == "ILRS trio"
+    assert load_scenario(named.to_dict()).output.name == "ILRS trio"
+    assert load_scenario(None).output.name is None
+
+
+def test_the_title_gives_a_pulsed_laser_and_a_catalogued_target_their_own_values():
+    lodr = load_scenario(ROOT / "config" / "literature" / "phipps2012_lodr.yaml").to_dict()
+    # phipps2012_lodr.yaml: 7.3 kJ, 10 Hz, 5 ns, 1.06 um, 13 m, epsilon 30 deg.
+    assert plots.laser_text(lodr) == ("pulsed 7300 J, 10 Hz, 5 ns, 1.06 µm, aperture 13 m, "
+                                      "eps 30 deg")
+    # DELTA 1 DEB (06251), by its TLE and by its OMM: the catalogue number, the element
+    # epoch (2006-06-25T19:46:43.98 UTC) and the start orbit from the first row (SGP4's
+    # state: perigee ~380 km, inclination 58.06 deg in the element set).
+    tle = _run(ROOT / "config" / "examples" / "tle_target.yaml", ["stop.max_duration_s=600"])
+    omm = _run({"orbit": {"omm_file": str(ROOT / "test" / "reference"
+                                          / "delta1_deb_06251_omm.json")},
+                "stop": {"perigee_altitude_km": 120.0, "max_duration_s": 600.0}})
+    for run, source in ((tle, "TLE"), (omm, "OMM")):
+        text = plots.orbit_text(run)
+        assert text.startswith(f"NORAD 6251 ({source} of 2006-06-25), start 3"), text
+        assert re.search(r"i 58\.[01] deg$", text), text
+        assert "NORAD 6251" in plots.run_title(run)
+
+
+def test_the_daily_mean_ends_where_the_run_does():
+    t_s = np.arange(0.0, 3.05 * 86400.0, 60.0)
+    when_d, mean = plots.daily_mean(t_s, np.ones_like(t_s))
+    assert when_d[-1] < t_s[-1] / 86400.0 and when_d[0] > 0.0
+    np.testing.assert_allclose(when_d[:3], [0.5, 1.5, 2.5], atol=1e-3)  # whole days: noon
+    np.testing.assert_allclose(mean, 1.0)
+
+
+def test_an_engagement_panel_draws_the_samples_and_the_rows(dense_run):
+    """The perigee and the elevation around an engagement are the rows and the dense samples
+    together: the finer of the two wherever one is (a long run's samples are thinned)."""
+    fig = plots.figure_engagements(plt, dense_run)
+    ax = fig.axes[0]
+    (a, b), = dense_run.engagement_intervals_s[:1]
+    t_rows = np.asarray(dense_run.timeseries["t_s"], float)
+    t_traj = np.asarray(dense_run.trajectory["t_s"], float)
+    margin = plots.ENGAGEMENT_MARGIN_S
+    want = np.union1d(t_rows[(t_rows >= a - margin) & (t_rows <= b + margin)],
+                      t_traj[(t_traj >= a - margin) & (t_traj <= b + margin)])
+    geometric = next(line for line in ax.get_lines() if line.get_label() == "elevation (geometry)")
+    np.testing.assert_allclose(geometric.get_xdata() + a, want)
+    perigee = next(line for other in fig.axes for line in other.get_lines()
+                   if line.get_label().startswith("perigee altitude"))
+    assert perigee.get_xdata().size == want.size
+    assert "first" not in fig.get_suptitle()  # all shown: the outcome line counts them
+
+
+def test_thinned_samples_are_filled_in_on_the_ground_track(dense_run):
+    """A long run's samples thinned to 240 s (the memory bound) still draw a line: filled in
+    by two-body every 30 s, as the rows are."""
+    import copy
+    thin = copy.copy(dense_run)
+    thin.trajectory = {k: np.asarray(v)[::24] for k, v in dense_run.trajectory.items()}
+    t, _ = groundtrack.track_samples(thin, math.inf)
+    assert np.diff(t).max() <= plots.FILL_STEP_S + 1e-6
+    assert t.size > 4 * thin.trajectory["t_s"].size
+
+
 @pytest.mark.parametrize("which", ["default_run", "network_run"])
 def test_count_axes_get_integer_ticks(which, request, campaign_run):
     result = request.getfixturevalue(which)
@@ -351,6 +436,9 @@ def test_sweep_plot_units_integer_counts_and_no_noise_panel():
     out = _outcomes(120.0 + 1e-8 * np.arange(4), [1, 2, 2, 3])
     title = study_plots.study_title("config/default.yaml", "sweep", [axis.key], 4)
     assert "'default'" in title and "laser.coupling_N_per_W (N/W)" in title
+    # The scenario's output.name when it sets one (the base scenario's), else the stem.
+    assert "'ILRS trio'" in study_plots.study_title("config/default.yaml", "sweep",
+                                                   [axis.key], 4, name="ILRS trio")
     fig = study_plots.figure_sweep(plt, [axis], [], out, title)
     fig.canvas.draw()
     _axes_labels_have_units(fig)
