@@ -18,7 +18,8 @@ within :data:`~laser_station.app.plots.CIRCLE_RADIUS_BIN_m` share a circle. Enga
 the rows with ``firing`` (``firing@NAME`` in a network), in the colour of the station that
 fired. Equirectangular map, coastlines from Natural Earth 1:110m (``app.coastlines``), a 30 deg
 grid; beside it the same, zoomed onto the stations, stretched by 1 / cos(latitude) so that
-distances on the ground look the same both ways.
+distances on the ground look the same both ways. A run over a day draws its first day and
+each later pass (:func:`pass_samples`) as the line, and every row as a dot.
 """
 
 from __future__ import annotations
@@ -76,6 +77,24 @@ def track_samples(result: SimResult, until_s: float):
     r = np.stack([np.asarray(src[k], float)[keep] for k in ("x_m", "y_m", "z_m")])
     v = np.stack([np.asarray(src[k], float)[keep] for k in ("vx_m_s", "vy_m_s", "vz_m_s")])
     return filled_rows(t[keep], r, v, plots.FILL_STEP_S)
+
+
+def pass_samples(result: SimResult, after_s: float):
+    """(t_s, r_eci_m) after ``after_s`` where a station sees the target above its horizon
+    (elevation >= 0): the dense samples (1 s apart in a pass, 30 s before and after it), or
+    the rows (every step of a pass). A long run draws these as lines beside its first day, so
+    that each pass's track is there, not only its firing points."""
+    traj = plots.trajectory_of(result)
+    src = traj if traj is not None else result.timeseries
+    keys = [f"elevation_deg{st['suffix']}" if traj is not None
+            else f"geometric_elevation_deg{st['suffix']}" for st in plots.station_series(result)]
+    t = np.asarray(src["t_s"], float)
+    up = np.zeros(t.size, dtype=bool)
+    for key in keys:
+        if key in src:
+            up |= np.asarray(src[key], float) >= 0.0
+    keep = up & (t > after_s)
+    return t[keep], np.stack([np.asarray(src[k], float)[keep] for k in ("x_m", "y_m", "z_m")])
 
 
 def track_segments(t_s, lon_deg, lat_deg):
@@ -165,6 +184,12 @@ def figure_groundtrack(plt, result: SimResult):
     t, r = track_samples(result, plots.TRACK_LINE_S if long_run else math.inf)
     lat, lon = (np.degrees(a) for a in pass_physics.subsatellite_point(r, rotation, t))
     seg, t_seg = track_segments(t, lon, lat)
+    if long_run:  # and every later pass as a line (its firing points on it)
+        tp, rp = pass_samples(result, plots.TRACK_LINE_S)
+        if tp.size > 1:
+            plat, plon = (np.degrees(a) for a in pass_physics.subsatellite_point(rp, rotation, tp))
+            pseg, pt_seg = track_segments(tp, plon, plat)
+            seg, t_seg = np.concatenate([seg, pseg]), np.concatenate([t_seg, pt_seg])
     t_rows = np.asarray(cols["t_s"], float)
     r_rows = np.stack([np.asarray(cols[k], float) for k in ("x_m", "y_m", "z_m")])
     row_lat, row_lon = (np.degrees(a) for a in
@@ -182,12 +207,13 @@ def figure_groundtrack(plt, result: SimResult):
     step = max(1, t_rows.size // MAX_DOTS)
     for panel in (ax, zoom):
         panel.plot(coast_lon, coast_lat, color="0.55", lw=0.6, zorder=1)
-        if long_run:  # the whole run as dots at the rows, its first day as the line
+        if long_run:  # the whole run as dots at the rows; its first day and passes as lines
             panel.scatter(row_lon[::step], row_lat[::step], c=t_rows[::step] / unit_s,
                           cmap="viridis", s=1.0 if panel is ax else 2.0, linewidths=0,
                           zorder=2)
+        what = " (line: first day, then the passes)" if long_run else ""
         track = LineCollection(seg, cmap="viridis", lw=1.2 if panel is ax else 1.8, zorder=2,
-                               label="ground track" + (" (line: first day)" if long_run else ""))
+                               label="ground track" + what)
         track.set_array(t_seg / unit_s)
         if long_run:
             track.set_clim(0.0, result.final_t_s / unit_s)
@@ -217,7 +243,8 @@ def figure_groundtrack(plt, result: SimResult):
     ax.add_patch(plt.Rectangle((box_lon[0], box_lat[0]), box_lon[1] - box_lon[0],
                                box_lat[1] - box_lat[0], fill=False, ec="k", lw=0.8, zorder=6))
     ax.set_title(f"ground track, mean altitude {mean_alt_m / 1e3:.0f} km"
-                 + ("; line: the first day, dots: every row" if long_run else ""), fontsize=10)
+                 + ("; line: the first day and each later pass (above the horizon), dots: every "
+                    "row" if long_run else ""), fontsize=10)
     zoom.set_xlim(*box_lon)
     zoom.set_ylim(*box_lat)
     # Equal ground distances in both directions at the box's mean latitude.

@@ -120,8 +120,8 @@ def figure_sweep(plt, axes, runs, outcomes, title: str = ""):
                 for j in range(z.shape[1]):
                     text = "-" if not np.isfinite(z[i, j]) else f"{z[i, j]:.3g}"
                     light = np.isfinite(z[i, j]) and im.norm(z[i, j]) > 0.6
-                    ax.text(j, i, text, ha="center", va="center", fontsize=7,
-                            color="k" if light else "w")
+                    ax.text(j, i, text, ha="center", va="center",
+                            fontsize=9 if z.size <= 36 else 7, color="k" if light else "w")
             fig.colorbar(im, ax=ax, label=label)
             ax.set_title(f"{label}; '-': none (not de-orbited or failed)", fontsize=9)
     if title:

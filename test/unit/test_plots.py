@@ -207,6 +207,25 @@ def test_an_engagement_panel_draws_the_samples_and_the_rows(dense_run):
     assert "first" not in fig.get_suptitle()  # all shown: the outcome line counts them
 
 
+def test_a_long_runs_ground_track_draws_each_later_pass_as_a_line(campaign_run):
+    """After its first day a long run's line is its passes (above a station's horizon), so
+    that every firing point lies on a drawn track, not only the first day's."""
+    from matplotlib.collections import LineCollection
+    fig = groundtrack.figure_groundtrack(plt, campaign_run)
+    (coll,) = [c for c in fig.axes[0].collections if isinstance(c, LineCollection)]
+    t_d = np.asarray(coll.get_array())  # each segment's start, days (a 4-day run)
+    later = t_d > plots.TRACK_LINE_S / 86400.0
+    assert later.any()
+    t_pass, _ = groundtrack.pass_samples(campaign_run, plots.TRACK_LINE_S)
+    # Every later segment starts at a sample above the horizon (1e-9 d: the unit's rounding).
+    assert np.min(np.abs(t_d[later][:, None] * 86400.0 - t_pass[None, :]), axis=1).max() < 1e-4
+    fire_t = np.asarray(campaign_run.timeseries["t_s"])[plots.station_series(campaign_run)[0]
+                                                        ["firing"]]
+    late_fire = fire_t[fire_t > plots.TRACK_LINE_S]
+    assert late_fire.size and np.all(np.min(np.abs(late_fire[:, None] - t_pass[None, :]),
+                                            axis=1) <= 30.0)
+
+
 def test_thinned_samples_are_filled_in_on_the_ground_track(dense_run):
     """A long run's samples thinned to 240 s (the memory bound) still draw a line: filled in
     by two-body every 30 s, as the rows are."""
