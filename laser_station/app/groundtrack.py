@@ -35,6 +35,8 @@ from laser_station.sim.result import SimResult
 COLOURS = ("tab:red", "tab:orange", "magenta", "tab:brown", "tab:pink", "black")
 #: Samples further apart than this (s) are not joined by a line.
 MAX_JOIN_S = 120.0
+#: A long run with more passes than this draws them in thin lines.
+MANY_PASSES = 60
 #: At most this many dots for the part of a long run drawn as dots.
 MAX_DOTS = 20000
 
@@ -184,12 +186,14 @@ def figure_groundtrack(plt, result: SimResult):
     t, r = track_samples(result, plots.TRACK_LINE_S if long_run else math.inf)
     lat, lon = (np.degrees(a) for a in pass_physics.subsatellite_point(r, rotation, t))
     seg, t_seg = track_segments(t, lon, lat)
+    pseg, pt_seg = np.zeros((0, 2, 2)), np.zeros(0)
     if long_run:  # and every later pass as a line (its firing points on it)
         tp, rp = pass_samples(result, plots.TRACK_LINE_S)
         if tp.size > 1:
             plat, plon = (np.degrees(a) for a in pass_physics.subsatellite_point(rp, rotation, tp))
             pseg, pt_seg = track_segments(tp, plon, plat)
-            seg, t_seg = np.concatenate([seg, pseg]), np.concatenate([t_seg, pt_seg])
+    # Hundreds of passes (a year's) in lines of the first day's width fill the zoom solid.
+    thin = result.passes > MANY_PASSES
     t_rows = np.asarray(cols["t_s"], float)
     r_rows = np.stack([np.asarray(cols[k], float) for k in ("x_m", "y_m", "z_m")])
     row_lat, row_lon = (np.degrees(a) for a in
@@ -218,6 +222,12 @@ def figure_groundtrack(plt, result: SimResult):
         if long_run:
             track.set_clim(0.0, result.final_t_s / unit_s)
         panel.add_collection(track)
+        if pt_seg.size:
+            later = LineCollection(pseg, cmap="viridis", zorder=2,
+                                   lw=(0.3 if thin else 1.2) * (1.0 if panel is ax else 1.5))
+            later.set_array(pt_seg / unit_s)
+            later.set_clim(0.0, result.final_t_s / unit_s)
+            panel.add_collection(later)
         for m in marks:
             for k, (clon, clat) in enumerate(m["circles"]):
                 panel.plot(clon, clat, color=m["colour"], lw=1.0, ls="--", zorder=3,

@@ -212,10 +212,11 @@ def test_a_long_runs_ground_track_draws_each_later_pass_as_a_line(campaign_run):
     that every firing point lies on a drawn track, not only the first day's."""
     from matplotlib.collections import LineCollection
     fig = groundtrack.figure_groundtrack(plt, campaign_run)
-    (coll,) = [c for c in fig.axes[0].collections if isinstance(c, LineCollection)]
-    t_d = np.asarray(coll.get_array())  # each segment's start, days (a 4-day run)
+    first, passes = [c for c in fig.axes[0].collections if isinstance(c, LineCollection)]
+    assert np.all(np.asarray(first.get_array()) <= plots.TRACK_LINE_S / 86400.0)
+    t_d = np.asarray(passes.get_array())  # each segment's start, days (a 4-day run)
     later = t_d > plots.TRACK_LINE_S / 86400.0
-    assert later.any()
+    assert later.all()
     t_pass, _ = groundtrack.pass_samples(campaign_run, plots.TRACK_LINE_S)
     # Every later segment starts at a sample above the horizon (1e-9 d: the unit's rounding).
     assert np.min(np.abs(t_d[later][:, None] * 86400.0 - t_pass[None, :]), axis=1).max() < 1e-4
@@ -279,8 +280,9 @@ def test_grid_shape_fills_at_most_three_columns():
 def _track_segments(fig):
     from matplotlib.collections import LineCollection
     ax = fig.axes[0]
-    (coll,) = [c for c in ax.collections if isinstance(c, LineCollection)]
-    return np.asarray(coll.get_segments())
+    # The track; a long run's later passes are a second collection.
+    return np.concatenate([np.asarray(c.get_segments()).reshape(-1, 2, 2)
+                           for c in ax.collections if isinstance(c, LineCollection)])
 
 
 @pytest.mark.parametrize("which", ["default_run", "dense_run", "network_run", "campaign_run"])
