@@ -78,7 +78,7 @@ def _add_simulate(sub) -> None:
     _add_scenario_args(p)
     p.add_argument("--reference", action="store_true",
                    help="continuous reference mode (adaptive DOP853, every force inside, "
-                   "located firing events); writes summary.json only")
+                   "located firing events); the same files as a stepping run")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary print")
 
 
