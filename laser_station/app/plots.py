@@ -80,6 +80,25 @@ def station_series(result: SimResult) -> list[dict]:
     return out
 
 
+#: A title's lines are at most this many characters: the narrowest run figure (8 in, an
+#: engagements grid of one) holds about 105 at the titles' 10 pt.
+TITLE_CHARS = 100
+
+
+def wrapped(parts: list[str], sep: str, width: int = TITLE_CHARS) -> str:
+    """``sep.join(parts)``, a new line before a part that would take a line past ``width``
+    characters (a part longer than that keeps its own line)."""
+    lines = []
+    for part in parts:
+        if lines and len(lines[-1]) + len(sep) + len(part) <= width:
+            lines[-1] += sep + part
+        else:
+            if lines:
+                lines[-1] += sep.rstrip()
+            lines.append(part)
+    return "\n".join(lines)
+
+
 def laser_values(la: dict) -> list[tuple[str, str]]:
     """A laser's key values as (prefix, value) pairs, the text ``prefix + value``: Cm and the
     intensity at the target (the intensity model), or the pulse energy, rate, duration,
@@ -109,12 +128,12 @@ def laser_text(sc: dict) -> str:
            for st in sites_of(sc)]
     if any(len(v) != len(base) or v[0][0] != base[0][0] for _, v in own):
         # Stations of both models: each station's laser in full.
-        return "; ".join(f"{n}: " + ", ".join(p + x for p, x in v) for n, v in own)
+        return wrapped([f"{n}: " + ", ".join(p + x for p, x in v) for n, v in own], "; ")
     parts = []
     for k, (prefix, value) in enumerate(base):
         other = [f"{n} {v[k][1]}" for n, v in own if v[k][1] != value]
         parts.append(prefix + value + (f" ({', '.join(other)})" if other else ""))
-    return ", ".join(parts)
+    return wrapped(parts, ", ")
 
 
 def orbit_text(result: SimResult) -> str:
@@ -143,9 +162,10 @@ def orbit_text(result: SimResult) -> str:
 
 
 def run_title(result: SimResult) -> str:
-    """What was run, in three lines: the scenario's name (``output.name``: its file's, unless
-    it sets one), the stations, the target and its orbit; the laser's key values; the
-    outcome."""
+    """What was run: the scenario's name (``output.name``: its file's, unless it sets one),
+    the stations, the target and its orbit; the laser's key values; the outcome; each line
+    at most :data:`TITLE_CHARS` long (a line that would be longer is broken between its
+    parts, so that no title is clipped)."""
     from laser_station.scenario import cut_text
     sc = result.scenario
     name = (sc.get("output") or {}).get("name")
@@ -153,8 +173,8 @@ def run_title(result: SimResult) -> str:
     listed = ", ".join(names[:4]) + (", ..." if len(names) > 4 else "")
     where = f"station {names[0]}" if len(names) == 1 else f"{len(names)} stations ({listed})"
     d = sc["debris"]
-    what = ((f"scenario '{cut_text(name, 40)}': " if name else "")
-            + f"{where}; {d['mass_kg']:g} kg {d['shape']}, {orbit_text(result)}")
+    what = wrapped([(f"scenario '{cut_text(name, 40)}': " if name else "") + where,
+                    f"{d['mass_kg']:g} kg {d['shape']}, {orbit_text(result)}"], "; ")
     _, unit_s, _ = time_axis([], result)
     unit = "days" if unit_s > 3600.0 else "h"
     if result.deorbited:

@@ -74,6 +74,12 @@ def network_run():
     return _run(NETWORK, ["stop.max_duration_s=1200"])
 
 
+@pytest.fixture(scope="module")
+def tle_run():
+    """The catalogued target's first 10 minutes: the longest title's first line."""
+    return _run(ROOT / "config" / "examples" / "tle_target.yaml", ["stop.max_duration_s=600"])
+
+
 @pytest.fixture(autouse=True)
 def _close_figures():
     yield
@@ -161,7 +167,7 @@ def test_the_title_names_the_scenario_file_and_the_values_it_was_run_with(tmp_pa
     assert load_scenario(None).output.name is None
 
 
-def test_the_title_gives_a_pulsed_laser_and_a_catalogued_target_their_own_values():
+def test_the_title_gives_a_pulsed_laser_and_a_catalogued_target_their_own_values(request):
     lodr = load_scenario(ROOT / "config" / "literature" / "phipps2012_lodr.yaml").to_dict()
     # phipps2012_lodr.yaml: 7.3 kJ, 10 Hz, 5 ns, 1.06 um, 13 m, epsilon 30 deg.
     assert plots.laser_text(lodr) == ("pulsed 7300 J, 10 Hz, 5 ns, 1.06 µm, aperture 13 m, "
@@ -169,7 +175,7 @@ def test_the_title_gives_a_pulsed_laser_and_a_catalogued_target_their_own_values
     # DELTA 1 DEB (06251), by its TLE and by its OMM: the catalogue number, the element
     # epoch (2006-06-25T19:46:43.98 UTC) and the start orbit from the first row (SGP4's
     # state: perigee ~380 km, inclination 58.06 deg in the element set).
-    tle = _run(ROOT / "config" / "examples" / "tle_target.yaml", ["stop.max_duration_s=600"])
+    tle = request.getfixturevalue("tle_run")
     omm = _run({"orbit": {"omm_file": str(ROOT / "test" / "reference"
                                           / "delta1_deb_06251_omm.json")},
                 "stop": {"perigee_altitude_km": 120.0, "max_duration_s": 600.0}})
@@ -178,6 +184,27 @@ def test_the_title_gives_a_pulsed_laser_and_a_catalogued_target_their_own_values
         assert text.startswith(f"NORAD 6251 ({source} of 2006-06-25), start 3"), text
         assert re.search(r"i 58\.[01] deg$", text), text
         assert "NORAD 6251" in plots.run_title(run)
+
+
+@pytest.mark.parametrize("which", ["tle_run", "network_run", "default_run"])
+def test_no_title_is_clipped(which, request):
+    """Every title's drawn extent lies inside its figure (the TLE target's first line, 119
+    characters, ran past the 9-inch altitude figure's edge); each line at most
+    plots.TITLE_CHARS characters."""
+    result = request.getfixturevalue(which)
+    for line in plots.run_title(result).splitlines():
+        assert len(line) <= plots.TITLE_CHARS, line
+    for name, fig in _run_figures(result).items():
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        box = fig.bbox
+        texts = [fig._suptitle] if fig._suptitle is not None else []
+        texts += [ax.title for ax in fig.axes if ax.get_visible() and ax.get_title()]
+        assert texts, name
+        for text in texts:
+            ext = text.get_window_extent(renderer)
+            assert box.x0 - 0.5 <= ext.x0 and ext.x1 <= box.x1 + 0.5, (name, text.get_text())
+            assert ext.y1 <= box.y1 + 0.5, (name, text.get_text())
 
 
 def test_the_daily_mean_ends_where_the_run_does():
