@@ -348,27 +348,53 @@ def grid_shape(n: int) -> tuple[int, int]:
 ENGAGEMENT_MARGIN_S = 240.0
 
 
+STATE_KEYS = ("x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s")
+
+
 def window_series(result: SimResult, st: dict, a_s: float, b_s: float) -> dict:
-    """The geometric elevation at station ``st`` (deg) and the perigee altitude (km) from
-    ``a_s`` to ``b_s``: the time series' rows and the dense samples together, in time order,
-    each exact at its own time (the samples are thinned in a long run, the rows are every step
-    of a pass: together they draw the pass and the firing at the finer of the two)."""
+    """Around an engagement, from ``a_s`` to ``b_s``: the time series' rows and the dense
+    samples together, in time order, each exact at its own time (``t_s``, ``elevation_deg``
+    at station ``st``, ``perigee_altitude_km``); the samples are thinned in a long run, the
+    rows are every step of a pass, so together they draw the pass and the firing at the finer
+    of the two. And the elevation filled in where these are more than
+    :data:`FILL_STEP_S` apart (``fill_t_s``, ``fill_elevation_deg``): two-body arcs from the
+    earlier state (``groundtrack.filled_rows``; over a thinned year's 240 s, J2 moves the
+    target under 1 km off its arc, some 0.05 deg at the ranges below epsilon). The perigee is
+    not filled: a two-body arc holds it constant, where J2 swings it."""
+    from laser_station.app.groundtrack import filled_rows
+    from laser_station.physics.frames import EarthRotation, Site, look_angles
     cols = result.timeseries
     t = np.asarray(cols["t_s"], float)
     sel = (t >= a_s) & (t <= b_s)
-    parts = [(t[sel], st["geometric"][sel], np.asarray(cols["perigee_altitude_km"])[sel])]
+    parts = [(t[sel], st["geometric"][sel], np.asarray(cols["perigee_altitude_km"])[sel],
+              np.stack([np.asarray(cols[k], float)[sel] for k in STATE_KEYS]))]
     traj = trajectory_of(result)
     key = f"elevation_deg{st['suffix']}"
     if traj is not None and key in traj:
         tt, perigee = perigee_apogee_series(result)
         near = (tt >= a_s) & (tt <= b_s)
         parts.append((tt[near], np.asarray(traj[key], float)[near],
-                      perigee["perigee_altitude_km"][near]))
+                      perigee["perigee_altitude_km"][near],
+                      np.stack([np.asarray(traj[k], float)[near] for k in STATE_KEYS])))
     t_all = np.concatenate([p[0] for p in parts])
     t_all, first = np.unique(t_all, return_index=True)  # sorted; a row kept over a sample
-    return {"t_s": t_all,
-            "elevation_deg": np.concatenate([p[1] for p in parts])[first],
-            "perigee_altitude_km": np.concatenate([p[2] for p in parts])[first]}
+    elevation = np.concatenate([p[1] for p in parts])[first]
+    states = np.concatenate([p[3] for p in parts], axis=1)[:, first]
+    out = {"t_s": t_all, "elevation_deg": elevation,
+           "perigee_altitude_km": np.concatenate([p[2] for p in parts])[first],
+           "fill_t_s": t_all, "fill_elevation_deg": elevation}
+    if t_all.size > 1 and np.diff(t_all).max() > FILL_STEP_S:
+        t_f, r_f = filled_rows(t_all, states[:3], states[3:], FILL_STEP_S)
+        site = next(s for s in sites_of(result.scenario) if s["name"] == st["name"])
+        look = look_angles(r_f, np.zeros_like(r_f),  # the elevation needs no velocity
+                           Site.from_degrees(site["latitude_deg"], site["longitude_deg"],
+                                             site["altitude_m"]),
+                           EarthRotation.from_iso(result.scenario["orbit"]["epoch_utc"]), t_f)
+        filled = np.degrees(np.asarray(look.elevation_rad, float))
+        known = np.isin(t_f, t_all)  # the exact values where there are some
+        filled[known] = np.interp(t_f[known], t_all, elevation)
+        out.update(fill_t_s=t_f, fill_elevation_deg=filled)
+    return out
 
 
 def figure_engagements(plt, result: SimResult):
@@ -394,7 +420,7 @@ def figure_engagements(plt, result: SimResult):
         # The station that fired at the start of this engagement (the first one if several).
         st = next((st for st in stations if k0 < len(t) and st["firing"][k0]), stations[0])
         near = window_series(result, st, a - margin_s, b + margin_s)
-        ax.plot(near["t_s"] - a, near["elevation_deg"], color="tab:gray",
+        ax.plot(near["fill_t_s"] - a, near["fill_elevation_deg"], color="tab:gray",
                 label="elevation (geometry)")
         ax.plot(t[sel] - a, st["tracked"][sel], ".-", color="tab:blue", ms=3,
                 label="tracked (steps)")

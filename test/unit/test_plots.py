@@ -254,6 +254,38 @@ def test_a_long_runs_ground_track_draws_each_later_pass_as_a_line(campaign_run):
                                             axis=1) <= 30.0)
 
 
+def test_an_engagement_panel_fills_thinned_samples_in_by_two_body(dense_run):
+    """A year's samples are 240 s apart outside passes: the elevation around an engagement is
+    filled in every 30 s by two-body arcs, and agrees with the fine run's (10 s) geometry:
+    J2 moves the target 0.5 * 2.8e-2 m/s^2 * (240 s)^2 = 0.8 km off a two-body arc (Vallado
+    2013 eq. 8-25's largest J2 acceleration at 220 km), 0.1 deg at 500 km of range, the
+    bound (measured: 0.011 deg)."""
+    import copy
+    thin = copy.copy(dense_run)
+    every = {k: np.asarray(v) for k, v in dense_run.trajectory.items()}
+    thin.trajectory = {k: v[::24] for k, v in every.items()}
+    thin.timeseries = {k: np.asarray(v)[:1] for k, v in dense_run.timeseries.items()}
+    (a, b), = dense_run.engagement_intervals_s[:1]
+    st = plots.station_series(thin)[0]  # the rows (one here: the samples alone)
+    near = plots.window_series(thin, st, a - 240.0, b + 240.0)
+    assert np.diff(near["fill_t_s"]).max() <= plots.FILL_STEP_S + 1e-6
+    assert np.diff(near["t_s"]).max() > 120.0  # the exact samples alone: up to 240 s apart
+    # The fine run's state nearest each fill time, carried there by at most 5 s of two-body
+    # (J2 over 5 s: 0.4 m), seen from the station.
+    from laser_station.physics.frames import look_angles
+    from laser_station.physics.orbits import kepler_propagate
+    t_f = near["fill_t_s"]
+    j = np.argmin(np.abs(every["t_s"][None, :] - t_f[:, None]), axis=1)
+    r0 = np.stack([every[k][j] for k in ("x_m", "y_m", "z_m")])
+    v0 = np.stack([every[k][j] for k in ("vx_m_s", "vy_m_s", "vz_m_s")])
+    r, v = kepler_propagate(r0, v0, t_f - every["t_s"][j])
+    site = dense_run.scenario["station"]
+    want = np.degrees(look_angles(r, v, Site.from_degrees(
+        site["latitude_deg"], site["longitude_deg"], site["altitude_m"]), EarthRotation.from_iso(
+        dense_run.scenario["orbit"]["epoch_utc"]), t_f).elevation_rad)
+    np.testing.assert_allclose(near["fill_elevation_deg"], want, atol=0.1)
+
+
 def test_thinned_samples_are_filled_in_on_the_ground_track(dense_run):
     """A long run's samples thinned to 240 s (the memory bound) still draw a line: filled in
     by two-body every 30 s, as the rows are."""
