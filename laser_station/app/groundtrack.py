@@ -3,8 +3,9 @@
 The sub-satellite point is the eci position rotated to ecef by GMST (an ``EarthRotation``
 from ``orbit.epoch_utc``, UT1 = UTC) and turned into WGS84 geodetic latitude and longitude
 (``physics.passes.subsatellite_point``). The positions are the run's dense samples
-(``result.trajectory``, 30 s apart, 1 s in passes) or, without them, the time series' rows
-with two-body states every :data:`~laser_station.app.plots.FILL_STEP_S` in between
+(``result.trajectory``, 30 s apart, 1 s in passes) or, without them, the time series' rows;
+either with two-body states every :data:`~laser_station.app.plots.FILL_STEP_S` in between
+where they are further apart (a long run's thinned samples, the rows)
 (``physics.orbits.kepler_propagate`` from the earlier row: over a 600 s step J2 moves the
 target about 3 km off its two-body arc, 0.03 deg on the map, below a line's width).
 
@@ -17,7 +18,8 @@ within :data:`~laser_station.app.plots.CIRCLE_RADIUS_BIN_m` share a circle. Enga
 the rows with ``firing`` (``firing@NAME`` in a network), in the colour of the station that
 fired. Equirectangular map, coastlines from Natural Earth 1:110m (``app.coastlines``), a 30 deg
 grid; beside it the same, zoomed onto the stations, stretched by 1 / cos(latitude) so that
-distances on the ground look the same both ways.
+distances on the ground look the same both ways. A run over a day draws its first day and
+each later pass (:func:`pass_samples`) as the line, and every row as a dot.
 """
 
 from __future__ import annotations
@@ -33,6 +35,8 @@ from laser_station.sim.result import SimResult
 COLOURS = ("tab:red", "tab:orange", "magenta", "tab:brown", "tab:pink", "black")
 #: Samples further apart than this (s) are not joined by a line.
 MAX_JOIN_S = 120.0
+#: A long run with more passes than this draws them in thin lines.
+MANY_PASSES = 60
 #: At most this many dots for the part of a long run drawn as dots.
 MAX_DOTS = 20000
 
@@ -50,7 +54,8 @@ def filled_rows(t_s, r_eci_m, v_eci_m_s, step_s: float):
     from laser_station.physics.orbits import kepler_propagate
     t_s = np.asarray(t_s, float)
     dt = np.diff(t_s)
-    extra = np.maximum(0, np.ceil(dt / step_s).astype(int) - 1)
+    # 1e-6: samples step_s apart to the float's last digits are not split.
+    extra = np.maximum(0, np.ceil(dt / step_s - 1e-6).astype(int) - 1)
     if extra.sum() == 0:
         return t_s, r_eci_m
     row = np.repeat(np.arange(dt.size), extra)
@@ -63,16 +68,35 @@ def filled_rows(t_s, r_eci_m, v_eci_m_s, step_s: float):
 
 
 def track_samples(result: SimResult, until_s: float):
-    """(t_s, r_eci_m) up to ``until_s``: the dense samples, or the rows filled in."""
+    """(t_s, r_eci_m) up to ``until_s``: the dense samples, or the rows, filled in where they
+    are further apart than :data:`~laser_station.app.plots.FILL_STEP_S` (a long run's
+    samples are thinned to the memory bound: a year's are 240 s apart, more than
+    :data:`MAX_JOIN_S`, and would draw no line)."""
     traj = plots.trajectory_of(result)
     src = traj if traj is not None else result.timeseries
     t = np.asarray(src["t_s"], float)
     keep = t <= until_s
     r = np.stack([np.asarray(src[k], float)[keep] for k in ("x_m", "y_m", "z_m")])
-    if traj is not None:
-        return t[keep], r
     v = np.stack([np.asarray(src[k], float)[keep] for k in ("vx_m_s", "vy_m_s", "vz_m_s")])
     return filled_rows(t[keep], r, v, plots.FILL_STEP_S)
+
+
+def pass_samples(result: SimResult, after_s: float):
+    """(t_s, r_eci_m) after ``after_s`` where a station sees the target above its horizon
+    (elevation >= 0): the dense samples (1 s apart in a pass, 30 s before and after it), or
+    the rows (every step of a pass). A long run draws these as lines beside its first day, so
+    that each pass's track is there, not only its firing points."""
+    traj = plots.trajectory_of(result)
+    src = traj if traj is not None else result.timeseries
+    keys = [f"elevation_deg{st['suffix']}" if traj is not None
+            else f"geometric_elevation_deg{st['suffix']}" for st in plots.station_series(result)]
+    t = np.asarray(src["t_s"], float)
+    up = np.zeros(t.size, dtype=bool)
+    for key in keys:
+        if key in src:
+            up |= np.asarray(src[key], float) >= 0.0
+    keep = up & (t > after_s)
+    return t[keep], np.stack([np.asarray(src[k], float)[keep] for k in ("x_m", "y_m", "z_m")])
 
 
 def track_segments(t_s, lon_deg, lat_deg):
@@ -162,6 +186,14 @@ def figure_groundtrack(plt, result: SimResult):
     t, r = track_samples(result, plots.TRACK_LINE_S if long_run else math.inf)
     lat, lon = (np.degrees(a) for a in pass_physics.subsatellite_point(r, rotation, t))
     seg, t_seg = track_segments(t, lon, lat)
+    pseg, pt_seg = np.zeros((0, 2, 2)), np.zeros(0)
+    if long_run:  # and every later pass as a line (its firing points on it)
+        tp, rp = pass_samples(result, plots.TRACK_LINE_S)
+        if tp.size > 1:
+            plat, plon = (np.degrees(a) for a in pass_physics.subsatellite_point(rp, rotation, tp))
+            pseg, pt_seg = track_segments(tp, plon, plat)
+    # Hundreds of passes (a year's) in lines of the first day's width fill the zoom solid.
+    thin = result.passes > MANY_PASSES
     t_rows = np.asarray(cols["t_s"], float)
     r_rows = np.stack([np.asarray(cols[k], float) for k in ("x_m", "y_m", "z_m")])
     row_lat, row_lon = (np.degrees(a) for a in
@@ -179,16 +211,23 @@ def figure_groundtrack(plt, result: SimResult):
     step = max(1, t_rows.size // MAX_DOTS)
     for panel in (ax, zoom):
         panel.plot(coast_lon, coast_lat, color="0.55", lw=0.6, zorder=1)
-        if long_run:  # the whole run as dots at the rows, its first day as the line
+        if long_run:  # the whole run as dots at the rows; its first day and passes as lines
             panel.scatter(row_lon[::step], row_lat[::step], c=t_rows[::step] / unit_s,
                           cmap="viridis", s=1.0 if panel is ax else 2.0, linewidths=0,
                           zorder=2)
+        what = " (line: first day, then the passes)" if long_run else ""
         track = LineCollection(seg, cmap="viridis", lw=1.2 if panel is ax else 1.8, zorder=2,
-                               label="ground track" + (" (line: first day)" if long_run else ""))
+                               label="ground track" + what)
         track.set_array(t_seg / unit_s)
         if long_run:
             track.set_clim(0.0, result.final_t_s / unit_s)
         panel.add_collection(track)
+        if pt_seg.size:
+            later = LineCollection(pseg, cmap="viridis", zorder=2,
+                                   lw=(0.3 if thin else 1.2) * (1.0 if panel is ax else 1.5))
+            later.set_array(pt_seg / unit_s)
+            later.set_clim(0.0, result.final_t_s / unit_s)
+            panel.add_collection(later)
         for m in marks:
             for k, (clon, clat) in enumerate(m["circles"]):
                 panel.plot(clon, clat, color=m["colour"], lw=1.0, ls="--", zorder=3,
@@ -214,7 +253,8 @@ def figure_groundtrack(plt, result: SimResult):
     ax.add_patch(plt.Rectangle((box_lon[0], box_lat[0]), box_lon[1] - box_lon[0],
                                box_lat[1] - box_lat[0], fill=False, ec="k", lw=0.8, zorder=6))
     ax.set_title(f"ground track, mean altitude {mean_alt_m / 1e3:.0f} km"
-                 + ("; line: the first day, dots: every row" if long_run else ""), fontsize=10)
+                 + ("; line: the first day and each later pass (above the horizon), dots: every "
+                    "row" if long_run else ""), fontsize=10)
     zoom.set_xlim(*box_lon)
     zoom.set_ylim(*box_lat)
     # Equal ground distances in both directions at the box's mean latitude.

@@ -74,6 +74,12 @@ def network_run():
     return _run(NETWORK, ["stop.max_duration_s=1200"])
 
 
+@pytest.fixture(scope="module")
+def tle_run():
+    """The catalogued target's first 10 minutes: the longest title's first line."""
+    return _run(ROOT / "config" / "examples" / "tle_target.yaml", ["stop.max_duration_s=600"])
+
+
 @pytest.fixture(autouse=True)
 def _close_figures():
     yield
@@ -133,6 +139,164 @@ def test_every_figure_has_units_and_says_what_was_run(which, request):
         assert sites[0]["name"] in title or f"{len(sites)} stations" in title, name
 
 
+def test_the_title_names_the_scenario_file_and_the_values_it_was_run_with(tmp_path,
+                                                                           network_run):
+    """The title's first words are the scenario's name: its file's (``output.name``, filled
+    by load_scenario from the file's stem), or the name the scenario sets; then the values
+    run, a network's per-station laser keys beside the common ones."""
+    title = plots.run_title(network_run)
+    assert title.startswith("scenario 'network': 3 stations (metsahovi, potsdam, mendeleevo)")
+    # network.yaml: Cm 2e-6 N/W (0.2 dyne/W), 5e5 W/m^2 (50 W/cm^2), Potsdam's 1e6 W/m^2,
+    # epsilon 10 deg, Mendeleevo's 20 deg.
+    assert "Cm 0.2 dyne/W, 50 W/cm² (potsdam 100 W/cm²), eps 10 deg (mendeleevo 20 deg)" \
+        in title
+    for name, fig in _run_figures(network_run).items():
+        assert "scenario 'network'" in _title_of(fig), name
+    # A file of another name, the same scenario: that name, in every mode's result.
+    copy = tmp_path / "three_ilrs_sites.yaml"
+    copy.write_text(NETWORK.read_text())
+    run = _run(copy, ["stop.max_duration_s=600"])
+    assert run.scenario["output"]["name"] == "three_ilrs_sites"
+    assert plots.run_title(run).startswith("scenario 'three_ilrs_sites': 3 stations")
+    assert run.summary()["scenario"]["output"]["name"] == "three_ilrs_sites"
+    # A name the scenario sets (or --set) is kept; the name travels in the scenario's dict
+    # (the bag's scenario topic, a study's runs), so a loaded dict keeps it too.
+    named = load_scenario(copy, ["output.name=ILRS trio"])
+    assert named.output.name == "ILRS trio"
+    assert load_scenario(named.to_dict()).output.name == "ILRS trio"
+    assert load_scenario(None).output.name is None
+
+
+def test_the_title_gives_a_pulsed_laser_and_a_catalogued_target_their_own_values(request):
+    lodr = load_scenario(ROOT / "config" / "literature" / "phipps2012_lodr.yaml").to_dict()
+    # phipps2012_lodr.yaml: 7.3 kJ, 10 Hz, 5 ns, 1.06 um, 13 m, epsilon 30 deg.
+    assert plots.laser_text(lodr) == ("pulsed 7300 J, 10 Hz, 5 ns, 1.06 µm, aperture 13 m, "
+                                      "eps 30 deg")
+    # DELTA 1 DEB (06251), by its TLE and by its OMM: the catalogue number, the element
+    # epoch (2006-06-25T19:46:43.98 UTC) and the start orbit from the first row (SGP4's
+    # state: perigee ~380 km, inclination 58.06 deg in the element set).
+    tle = request.getfixturevalue("tle_run")
+    omm = _run({"orbit": {"omm_file": str(ROOT / "test" / "reference"
+                                          / "delta1_deb_06251_omm.json")},
+                "stop": {"perigee_altitude_km": 120.0, "max_duration_s": 600.0}})
+    for run, source in ((tle, "TLE"), (omm, "OMM")):
+        text = plots.orbit_text(run)
+        assert text.startswith(f"NORAD 6251 ({source} of 2006-06-25), start 3"), text
+        assert re.search(r"i 58\.[01] deg$", text), text
+        assert "NORAD 6251" in plots.run_title(run)
+
+
+@pytest.mark.parametrize("which", ["tle_run", "network_run", "default_run"])
+def test_no_title_is_clipped(which, request):
+    """Every title's drawn extent lies inside its figure (the TLE target's first line, 119
+    characters, ran past the 9-inch altitude figure's edge); each line at most
+    plots.TITLE_CHARS characters."""
+    result = request.getfixturevalue(which)
+    for line in plots.run_title(result).splitlines():
+        assert len(line) <= plots.TITLE_CHARS, line
+    for name, fig in _run_figures(result).items():
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        box = fig.bbox
+        texts = [fig._suptitle] if fig._suptitle is not None else []
+        texts += [ax.title for ax in fig.axes if ax.get_visible() and ax.get_title()]
+        assert texts, name
+        for text in texts:
+            ext = text.get_window_extent(renderer)
+            assert box.x0 - 0.5 <= ext.x0 and ext.x1 <= box.x1 + 0.5, (name, text.get_text())
+            assert ext.y1 <= box.y1 + 0.5, (name, text.get_text())
+
+
+def test_the_daily_mean_ends_where_the_run_does():
+    t_s = np.arange(0.0, 3.05 * 86400.0, 60.0)
+    when_d, mean = plots.daily_mean(t_s, np.ones_like(t_s))
+    assert when_d[-1] < t_s[-1] / 86400.0 and when_d[0] > 0.0
+    np.testing.assert_allclose(when_d[:3], [0.5, 1.5, 2.5], atol=1e-3)  # whole days: noon
+    np.testing.assert_allclose(mean, 1.0)
+
+
+def test_an_engagement_panel_draws_the_samples_and_the_rows(dense_run):
+    """The perigee and the elevation around an engagement are the rows and the dense samples
+    together: the finer of the two wherever one is (a long run's samples are thinned)."""
+    fig = plots.figure_engagements(plt, dense_run)
+    ax = fig.axes[0]
+    (a, b), = dense_run.engagement_intervals_s[:1]
+    t_rows = np.asarray(dense_run.timeseries["t_s"], float)
+    t_traj = np.asarray(dense_run.trajectory["t_s"], float)
+    margin = plots.ENGAGEMENT_MARGIN_S
+    want = np.union1d(t_rows[(t_rows >= a - margin) & (t_rows <= b + margin)],
+                      t_traj[(t_traj >= a - margin) & (t_traj <= b + margin)])
+    geometric = next(line for line in ax.get_lines() if line.get_label() == "elevation (geometry)")
+    np.testing.assert_allclose(geometric.get_xdata() + a, want)
+    perigee = next(line for other in fig.axes for line in other.get_lines()
+                   if line.get_label().startswith("perigee altitude"))
+    assert perigee.get_xdata().size == want.size
+    assert "first" not in fig.get_suptitle()  # all shown: the outcome line counts them
+
+
+def test_a_long_runs_ground_track_draws_each_later_pass_as_a_line(campaign_run):
+    """After its first day a long run's line is its passes (above a station's horizon), so
+    that every firing point lies on a drawn track, not only the first day's."""
+    from matplotlib.collections import LineCollection
+    fig = groundtrack.figure_groundtrack(plt, campaign_run)
+    first, passes = [c for c in fig.axes[0].collections if isinstance(c, LineCollection)]
+    assert np.all(np.asarray(first.get_array()) <= plots.TRACK_LINE_S / 86400.0)
+    t_d = np.asarray(passes.get_array())  # each segment's start, days (a 4-day run)
+    later = t_d > plots.TRACK_LINE_S / 86400.0
+    assert later.all()
+    t_pass, _ = groundtrack.pass_samples(campaign_run, plots.TRACK_LINE_S)
+    # Every later segment starts at a sample above the horizon (1e-9 d: the unit's rounding).
+    assert np.min(np.abs(t_d[later][:, None] * 86400.0 - t_pass[None, :]), axis=1).max() < 1e-4
+    fire_t = np.asarray(campaign_run.timeseries["t_s"])[plots.station_series(campaign_run)[0]
+                                                        ["firing"]]
+    late_fire = fire_t[fire_t > plots.TRACK_LINE_S]
+    assert late_fire.size and np.all(np.min(np.abs(late_fire[:, None] - t_pass[None, :]),
+                                            axis=1) <= 30.0)
+
+
+def test_an_engagement_panel_fills_thinned_samples_in_by_two_body(dense_run):
+    """A year's samples are 240 s apart outside passes: the elevation around an engagement is
+    filled in every 30 s by two-body arcs, and agrees with the fine run's (10 s) geometry:
+    J2 moves the target 0.5 * 2.8e-2 m/s^2 * (240 s)^2 = 0.8 km off a two-body arc (Vallado
+    2013 eq. 8-25's largest J2 acceleration at 220 km), 0.1 deg at 500 km of range, the
+    bound (measured: 0.011 deg)."""
+    import copy
+    thin = copy.copy(dense_run)
+    every = {k: np.asarray(v) for k, v in dense_run.trajectory.items()}
+    thin.trajectory = {k: v[::24] for k, v in every.items()}
+    thin.timeseries = {k: np.asarray(v)[:1] for k, v in dense_run.timeseries.items()}
+    (a, b), = dense_run.engagement_intervals_s[:1]
+    st = plots.station_series(thin)[0]  # the rows (one here: the samples alone)
+    near = plots.window_series(thin, st, a - 240.0, b + 240.0)
+    assert np.diff(near["fill_t_s"]).max() <= plots.FILL_STEP_S + 1e-6
+    assert np.diff(near["t_s"]).max() > 120.0  # the exact samples alone: up to 240 s apart
+    # The fine run's state nearest each fill time, carried there by at most 5 s of two-body
+    # (J2 over 5 s: 0.4 m), seen from the station.
+    from laser_station.physics.frames import look_angles
+    from laser_station.physics.orbits import kepler_propagate
+    t_f = near["fill_t_s"]
+    j = np.argmin(np.abs(every["t_s"][None, :] - t_f[:, None]), axis=1)
+    r0 = np.stack([every[k][j] for k in ("x_m", "y_m", "z_m")])
+    v0 = np.stack([every[k][j] for k in ("vx_m_s", "vy_m_s", "vz_m_s")])
+    r, v = kepler_propagate(r0, v0, t_f - every["t_s"][j])
+    site = dense_run.scenario["station"]
+    want = np.degrees(look_angles(r, v, Site.from_degrees(
+        site["latitude_deg"], site["longitude_deg"], site["altitude_m"]), EarthRotation.from_iso(
+        dense_run.scenario["orbit"]["epoch_utc"]), t_f).elevation_rad)
+    np.testing.assert_allclose(near["fill_elevation_deg"], want, atol=0.1)
+
+
+def test_thinned_samples_are_filled_in_on_the_ground_track(dense_run):
+    """A long run's samples thinned to 240 s (the memory bound) still draw a line: filled in
+    by two-body every 30 s, as the rows are."""
+    import copy
+    thin = copy.copy(dense_run)
+    thin.trajectory = {k: np.asarray(v)[::24] for k, v in dense_run.trajectory.items()}
+    t, _ = groundtrack.track_samples(thin, math.inf)
+    assert np.diff(t).max() <= plots.FILL_STEP_S + 1e-6
+    assert t.size > 4 * thin.trajectory["t_s"].size
+
+
 @pytest.mark.parametrize("which", ["default_run", "network_run"])
 def test_count_axes_get_integer_ticks(which, request, campaign_run):
     result = request.getfixturevalue(which)
@@ -175,8 +339,9 @@ def test_grid_shape_fills_at_most_three_columns():
 def _track_segments(fig):
     from matplotlib.collections import LineCollection
     ax = fig.axes[0]
-    (coll,) = [c for c in ax.collections if isinstance(c, LineCollection)]
-    return np.asarray(coll.get_segments())
+    # The track; a long run's later passes are a second collection.
+    return np.concatenate([np.asarray(c.get_segments()).reshape(-1, 2, 2)
+                           for c in ax.collections if isinstance(c, LineCollection)])
 
 
 @pytest.mark.parametrize("which", ["default_run", "dense_run", "network_run", "campaign_run"])
@@ -351,6 +516,9 @@ def test_sweep_plot_units_integer_counts_and_no_noise_panel():
     out = _outcomes(120.0 + 1e-8 * np.arange(4), [1, 2, 2, 3])
     title = study_plots.study_title("config/default.yaml", "sweep", [axis.key], 4)
     assert "'default'" in title and "laser.coupling_N_per_W (N/W)" in title
+    # The scenario's output.name when it sets one (the base scenario's), else the stem.
+    assert "'ILRS trio'" in study_plots.study_title("config/default.yaml", "sweep",
+                                                   [axis.key], 4, name="ILRS trio")
     fig = study_plots.figure_sweep(plt, [axis], [], out, title)
     fig.canvas.draw()
     _axes_labels_have_units(fig)
