@@ -4,12 +4,14 @@ The engine's steps are as long as the physics allows (the ``events`` policy: up 
 curve through the step ends is aliased. :class:`TrajectorySampler` takes, after each step (or
 each reference segment), the states at the times of a regular grid inside it: every
 ``output.sample_s`` of simulated time, and every ``output.pass_sample_s`` while a station sees
-the debris at or above its epsilon (``sim.ledger.in_view``). The states come from the caller's
-``state_at``: the same held integration as the step's own, from the step's start state
-(``TimeMaster.state_in_step``), or the reference's continuous forces re-integrated
-(``engine.simulate_reference``). The step's own result is never touched: the samples are
-computed after it, separately (docs/design.md, "Dense output").
-"""
+the debris at or above its epsilon (``sim.ledger.in_view``). After a lockstep step
+(:meth:`TrajectorySampler.sample_step`, the engine's and the propagator node's one call) the
+states come from the step's own held equation, integrated from its start state on from one
+grid time to the next in one compiled call a step (``fast.sampling.sample_step``; the step's
+end state at its end); after a reference segment from the caller's ``state_at``, the
+reference's continuous forces re-integrated (``engine.simulate_reference``). The step's own
+result is never touched: the samples are computed after it, separately (docs/design.md,
+"Dense output")."""
 
 from __future__ import annotations
 
@@ -19,7 +21,14 @@ import numpy as np
 
 from laser_station.physics import fast
 from laser_station.physics.constants import NS_PER_S, R_EARTH_WGS84_m
+from laser_station.physics.fast import sampling as fast_sampling
 from laser_station.sim.ledger import in_view
+
+#: :meth:`TrajectorySampler.sample_step` computes a step's samples in one compiled call
+#: (``fast.sampling.sample_step``); False keeps the Python path it replaced, a call per sample
+#: (``step`` with ``TimeMaster.state_in_step``, each afresh from the step's start), for the
+#: test that compares the two and the benchmark.
+COMPILED_SAMPLES = True
 
 #: The trajectory's columns before the per-station elevations (``trajectory.csv``).
 TRAJECTORY_COLUMNS = ("t_s", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "altitude_km")
@@ -58,6 +67,11 @@ class TrajectorySampler:
     only in a step where a station sees the debris at its start or its end: both policies
     land no step across a whole pass (the ``events`` policy lands on every epsilon crossing,
     the ``fixed`` one takes fine steps near epsilon; the reference ends a segment at each).
+
+    The stepping engine and the propagator node call :meth:`sample_step` after each step of
+    their ``TimeMaster``: one compiled call computes the step's samples
+    (``fast.sampling.sample_step``). :meth:`step` takes any ``state_at`` instead, a Python
+    call per sample (the reference mode's).
     """
 
     def __init__(self, models: Sequence, names: Sequence[str], sample_s: float,
@@ -68,11 +82,17 @@ class TrajectorySampler:
         self.pass_ns = round(float(pass_sample_s) * NS_PER_S)
         self.max_rows = max(2, int(max_rows))
         self.thinned = 0
-        self._t_ns: list[int] = []
-        self._y: list[np.ndarray] = []
-        self._el: list[list[float]] = []
-        self._in_pass: list[bool] = []
+        # The rows: times (int64 ns), eci states (m, m/s) and each station's elevation (rad;
+        # a row is in a pass when one is at its epsilon), the first ``_rows`` of buffers that
+        # grow up to max_rows.
+        self._rows = 0
+        self._T = np.empty(0, dtype=np.int64)
+        self._Y = np.empty((0, 6))
+        self._EL = np.empty((0, len(self.models)))
         self._last = None  # (t_ns, y) of the run's last state
+        self._stations = None  # the stations' packed network (sample_step's elevations)
+        self._y_from = np.empty(6)
+        self._eps = np.array([m.min_elevation_rad for m in self.models], dtype=np.float64)
 
     @property
     def enabled(self) -> bool:
@@ -89,22 +109,64 @@ class TrajectorySampler:
     def start(self, t_ns: int, y: np.ndarray) -> None:
         """The run's first state (always a sample)."""
         y = np.array(y[:6], dtype=np.float64)
-        el = self.elevations_rad(t_ns / NS_PER_S, y)
-        self._add(int(t_ns), y, el, self.seen(el))
+        self._add(int(t_ns), y, self.elevations_rad(t_ns / NS_PER_S, y))
+
+    def sample_step(self, tm, maybe_pass: bool) -> None:
+        """The samples of the step a time master has just taken (``TimeMaster.advance``): the
+        one call the stepping engine and the propagator node make after each step.
+
+        ``tm`` : sim.lockstep.TimeMaster, just advanced; ``maybe_pass``: a station saw the
+        debris at the step's start or sees it at its end (the ledger's view before and after
+        the step: the pass grid is tried). The grid times, their states (the step's held
+        equation, ``TimeMaster.held_step``, integrated on from one time to the next; the
+        step's end state at its end), the elevations and the keep rule are one compiled call
+        (``fast.sampling.sample_step``), resumed only when the rows reach ``max_rows`` (they
+        are thinned, as :meth:`step` thins them) or the buffers' length.
+        """
+        los, t0_s, t0_ns, y0, held, P = tm.held_step()
+        if not COMPILED_SAMPLES:
+            self.step(t0_ns, tm.t_ns, maybe_pass, tm.state_in_step)
+            return
+        s_ns, p_ns, t1_ns = self.sample_ns, self.pass_ns, tm.t_ns
+        if ((s_ns <= 0 or t1_ns // s_ns == t0_ns // s_ns)
+                and not (maybe_pass and p_ns > 0 and t1_ns // p_ns != t0_ns // p_ns)):
+            return  # no grid time in (t0_ns, t1_ns]
+        if self._stations is None:
+            self._stations = (self.models[0].packed if len(self.models) == 1
+                              else fast.StationNetwork(self.models).packed)
+        y_from = self._y_from
+        y_from[:] = y0
+        from_ns = t0_ns
+        while True:
+            if self._rows >= len(self._T):
+                self._grow()
+            self._rows, from_ns = fast_sampling.sample_step(
+                los, t0_s, t0_ns, tm.t_ns, tm.y, held, P, self._stations, self.sample_ns,
+                self.pass_ns, maybe_pass, self.max_rows, from_ns, y_from, self._rows, self._T,
+                self._Y, self._EL)
+            if from_ns < 0:
+                return
+            if self._rows >= self.max_rows:
+                self._thin()
+
+    def _times(self, t0_ns: int, t1_ns: int, maybe_pass: bool) -> list[int]:
+        """The candidate sample times of a step from t0_ns to t1_ns (ns, increasing)."""
+        coarse = grid_ns(t0_ns, t1_ns, self.sample_ns)
+        if not (maybe_pass and self.pass_ns > 0):
+            return list(coarse)
+        return sorted(set(coarse).union(grid_ns(t0_ns, t1_ns, self.pass_ns)))
 
     def step(self, t0_ns: int, t1_ns: int, maybe_pass: bool,
              state_at: Callable[[int], np.ndarray]) -> list:
-        """The samples in (t0_ns, t1_ns] of a step (or segment) from t0_ns to t1_ns; returns
-        them as (t_ns, y (6,), elevations rad).
+        """The samples in (t0_ns, t1_ns] of a step (or segment) from t0_ns to t1_ns, a
+        Python call of ``state_at`` per sample (the reference mode's); returns them as (t_ns,
+        y (6,), elevations rad).
 
         ``maybe_pass``: a station sees the debris at the step's start or end (the pass grid
         is tried). ``state_at(t_ns)`` gives the state (6,) at a time in the step; it is
         called in increasing time order."""
-        times = set(grid_ns(t0_ns, t1_ns, self.sample_ns))
-        if maybe_pass:
-            times.update(grid_ns(t0_ns, t1_ns, self.pass_ns))
         added = []
-        for t_ns in sorted(times):
+        for t_ns in self._times(t0_ns, t1_ns, maybe_pass):
             # On the grids as they are now (a sample may have just thinned them)
             on_coarse = self.sample_ns > 0 and t_ns % self.sample_ns == 0
             on_pass = maybe_pass and self.pass_ns > 0 and t_ns % self.pass_ns == 0
@@ -112,9 +174,8 @@ class TrajectorySampler:
                 continue
             y = np.array(state_at(t_ns)[:6], dtype=np.float64)
             el = self.elevations_rad(t_ns / NS_PER_S, y)
-            seen = self.seen(el)
-            if on_coarse or seen:
-                self._add(t_ns, y, el, seen)
+            if on_coarse or self.seen(el):
+                self._add(t_ns, y, el)
                 added.append((t_ns, y, el))
         return added
 
@@ -122,24 +183,45 @@ class TrajectorySampler:
         """The run's last state: a last sample unless it is on the grid already."""
         self._last = (int(t_ns), np.array(y[:6], dtype=np.float64))
 
-    def _add(self, t_ns, y, el, seen) -> None:
-        self._t_ns.append(t_ns)
-        self._y.append(y)
-        self._el.append(el)
-        self._in_pass.append(seen)
-        if len(self._t_ns) >= self.max_rows:
+    def _add(self, t_ns, y, el) -> None:
+        if self._rows >= len(self._T):
+            self._grow()
+        k = self._rows
+        self._T[k] = t_ns
+        self._Y[k] = y
+        self._EL[k] = el
+        self._rows += 1
+        if self._rows >= self.max_rows:
             self._thin()
+
+    def _grow(self) -> None:
+        """Twice the buffers' length (at least 1024 rows, at most max_rows)."""
+        cap = min(self.max_rows, max(1024, 2 * len(self._T)))
+        k = self._rows
+        for name in ("_T", "_Y", "_EL"):
+            old = getattr(self, name)
+            new = np.empty((cap,) + old.shape[1:], dtype=old.dtype)
+            new[:k] = old[:k]
+            setattr(self, name, new)
 
     def _thin(self) -> None:
         """Double both cadences, dropping the rows off the new grids (the first stays)."""
         self.sample_ns *= 2
         self.pass_ns *= 2
         self.thinned += 1
-        keep = [k for k, (t, p) in enumerate(zip(self._t_ns, self._in_pass))
-                if k == 0 or (self.sample_ns and t % self.sample_ns == 0)
-                or (p and self.pass_ns and t % self.pass_ns == 0)]
-        for rows in (self._t_ns, self._y, self._el, self._in_pass):
-            rows[:] = [rows[k] for k in keep]
+        n = self._rows
+        t_ns, els = self._T[:n], self._EL[:n]
+        keep = np.zeros(n, dtype=bool)
+        keep[0] = True
+        if self.sample_ns:
+            keep |= t_ns % self.sample_ns == 0
+        if self.pass_ns:
+            # A row in a pass: a station saw the debris there (its elevations tell)
+            keep |= np.any(els >= self._eps, axis=1) & (t_ns % self.pass_ns == 0)
+        k = int(np.count_nonzero(keep))
+        for buf in (self._T, self._Y, self._EL):
+            buf[:k] = buf[:n][keep]
+        self._rows = k
 
     def describe(self) -> dict:
         """The summary's ``trajectory`` entry: rows, cadences, and whether they were thinned."""
@@ -155,20 +237,21 @@ class TrajectorySampler:
     def columns(self) -> dict:
         """``t_s``, the eci state (m, m/s), ``altitude_km`` (|r| - R_WGS84, spherical) and each
         station's ``elevation_deg`` (``@NAME`` in a network); {} without samples."""
-        t_ns, ys, els = list(self._t_ns), list(self._y), list(self._el)
-        if self._last is not None and (not t_ns or self._last[0] > t_ns[-1]):
+        n = self._rows
+        t_ns, y, el = self._T[:n].copy(), self._Y[:n].copy(), self._EL[:n].copy()
+        if self._last is not None and (not len(t_ns) or self._last[0] > t_ns[-1]):
             t_last, y_last = self._last
-            t_ns.append(t_last)
-            ys.append(y_last)
-            els.append(self.elevations_rad(t_last / NS_PER_S, y_last))
-        if not t_ns:
+            t_ns = np.append(t_ns, np.int64(t_last))
+            y = np.vstack([y, y_last.reshape(1, 6)])
+            el = np.vstack([el, np.reshape(self.elevations_rad(t_last / NS_PER_S, y_last),
+                                           (1, -1))])
+        if not len(t_ns):
             return {}
-        y = np.asarray(ys).reshape(-1, 6)
-        cols = {"t_s": np.asarray(t_ns, dtype=np.int64) / NS_PER_S,
+        cols = {"t_s": t_ns / NS_PER_S,
                 "x_m": y[:, 0], "y_m": y[:, 1], "z_m": y[:, 2],
                 "vx_m_s": y[:, 3], "vy_m_s": y[:, 4], "vz_m_s": y[:, 5],
                 "altitude_km": (np.linalg.norm(y[:, :3], axis=1) - R_EARTH_WGS84_m) / 1e3}
-        el = np.degrees(np.asarray(els, dtype=np.float64).reshape(len(t_ns), -1))
+        el = np.degrees(el)
         suffix = [""] if len(self.names) == 1 else [f"@{n}" for n in self.names]
         for k, sfx in enumerate(suffix):
             cols[f"elevation_deg{sfx}"] = el[:, k]

@@ -96,10 +96,9 @@ def simulate(s: Scenario, progress: Callable[[float, float, int], None] | None =
             if dense is None:
                 tm.advance(forces, lasers, beams)
             else:  # the samples inside the step, after it (the step itself as without)
-                t0_ns, seen0 = tm.t_ns, any(t.visible for t in tallies)
+                seen0 = any(t.visible for t in tallies)
                 tm.advance(forces, lasers, beams)
-                dense.step(t0_ns, tm.t_ns, seen0 or any(t.visible for t in tallies),
-                           tm.state_in_step)
+                dense.sample_step(tm, seen0 or any(t.visible for t in tallies))
             if progress is not None and tm.steps % 500 == 0:
                 progress(tm.t_s, tm.perigee_altitude_m, sum(t.engagements for t in tallies))
     except KeyboardInterrupt:

@@ -194,6 +194,19 @@ class TimeMaster:
             return orbit.step(y0, t_ns - t0_ns, total)
         return orbit.step_held(t0_ns / NS_PER_S, y0, t_ns - t0_ns, self._events.hold)
 
+    def held_step(self) -> tuple:
+        """The last step's held integration, for its dense output (``sim.dense``,
+        ``fast.sampling.sample_step``): (los, t0_s, t0_ns, y0, held, P). ``los`` is True for
+        the ``events`` policy (``OrbitStepper.step_held``: ``held`` the step's hold, ``P``
+        the hold network), False for the ``fixed`` one (``OrbitStepper.step``: ``held`` the
+        summed force over the mass, m/s^2, ``P`` the packed model); (t0_s, t0_ns, y0) the
+        step's start, as :meth:`state_in_step` integrates from it."""
+        t0_ns, y0, total = self._last
+        orbit = self.stepper
+        if self._events is None:
+            return False, t0_ns / NS_PER_S, t0_ns, y0, total / orbit.mass_kg, orbit.model.packed
+        return True, t0_ns / NS_PER_S, t0_ns, y0, self._events.hold, orbit.hold_network
+
     def _check_held(self, forces_N, total, dt_ns: int) -> None:
         """``fixed`` policy: a force held constant over a step is an approximation only while
         it changes the velocity little within the step (the drag's deceleration time, the

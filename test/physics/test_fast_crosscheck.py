@@ -8,7 +8,9 @@ each test below draws one of its cases and checks every twin of that case (``che
 - the event functions equal ``frames.look_angles`` and ``orbits.perigee_apogee_radius_m``;
 - ``fast.look`` and ``fast.line_of_sight`` equal ``frames.look_angles``;
 - ``propagate_held`` matches universal-variable Kepler (J2 off), conserves energy up to the work
-  of the held acceleration (J2 on), and is bit-for-bit repeatable.
+  of the held acceleration (J2 on), and is bit-for-bit repeatable;
+- ``sampling.sample_step`` (a step's dense output) equals the held integration from the step's
+  start at each grid time, keeps the grid's rows, and resumes where it stopped.
 
 A public function of physics/fast/ that is neither a twin nor in ``twins.NO_TWIN`` (with its
 reason) fails ``test_every_public_kernel_is_registered``.
@@ -54,7 +56,7 @@ from laser_station.physics.constants import (
     R_EARTH_WGS84_m,
 )
 from laser_station.physics.drag import drag_acceleration_m_s2
-from laser_station.physics.fast import twins
+from laser_station.physics.fast import sampling, twins
 from laser_station.physics.frames import look_angles
 from laser_station.physics.gravity import (
     accel_gravity_m_s2,
@@ -118,7 +120,8 @@ def check(case, pairs):
 
 
 # The cases of the register this file draws (the rest: test/unit/test_coast_kernels.py).
-CASES = ("leo state", "gain", "band edges", "held step", "orbit of steps", "random look")
+CASES = ("leo state", "gain", "band edges", "held step", "orbit of steps", "random look",
+         "sampled step")
 
 
 @settings(max_examples=300, deadline=None)
@@ -277,6 +280,96 @@ def test_twins_on_random_looks():
             "line of sight v_rel": (g[3:6], la.v_rel_eci_m_s),
             "line of sight elevation": (g[6], la.elevation_rad),
             "line of sight range rate": (g[8], la.range_rate_m_s)})
+
+
+# --- A step's dense output (sampling.sample_step) ---------------------------------------------
+
+NS = 1_000_000_000
+
+
+def sampled(los, t0_ns, t1_ns, y0, y1, held, sample_ns, pass_ns, maybe_pass, cap=4000,
+            max_rows=10**6):
+    """sampling.sample_step's rows over one step, resumed whenever it stops on a full buffer
+    of ``cap`` rows (the buffer then emptied into the result, as a caller's growing)."""
+    T, Y, EL = np.empty(cap, dtype=np.int64), np.empty((cap, 6)), np.empty((cap, 1))
+    out_t, out_y, out_el = [], [], []
+    from_ns, y_from = t0_ns, y0.copy()
+    while True:
+        rows, from_ns = sampling.sample_step(los, t0_ns / NS, t0_ns, t1_ns, y1, held,
+                                             MODEL.packed, MODEL.packed, sample_ns, pass_ns,
+                                             maybe_pass, max_rows, from_ns, y_from, 0, T, Y,
+                                             EL)
+        out_t += T[:rows].tolist()
+        out_y.append(Y[:rows].copy())
+        out_el.append(EL[:rows].copy())
+        if from_ns < 0:
+            return np.array(out_t, dtype=np.int64), np.concatenate(out_y), np.concatenate(out_el)
+
+
+@settings(max_examples=60, deadline=None)
+@given(y=leo_states, t0_ns=st.integers(0, 2 * 10**16), dt_ns=st.integers(10**9, 600 * NS),
+       los=st.booleans(), sample_s=st.sampled_from([7, 30]), pass_s=st.sampled_from([0, 1, 3]),
+       maybe_pass=st.booleans(), on_grid=st.booleans(),
+       kd=st.floats(0.0, 1e-6), scale=st.floats(0.0, 1e-3), a=st.floats(-1e-5, 1e-5))
+def test_twins_over_a_sampled_step(y, t0_ns, dt_ns, los, sample_s, pass_s, maybe_pass, on_grid,
+                                   kd, scale, a):
+    """A step of up to 600 s from any time to past 2^53 ns (104 days), either held equation
+    (the events policy's hold: a held force and its rate, a -kd |v_rel| v_rel drag, the
+    station's laser along its line of sight with a scale and its rate; the fixed policy's
+    constant acceleration): each row against the held integration from the step's start, its
+    elevation against ``look``, its time against Python's ``int / int``; the rows are the
+    grid's (the coarse one, and the pass one where the station sees the debris); a row at
+    the step's end is the step's end state; resuming after a full buffer changes nothing."""
+    sample_ns, pass_ns = sample_s * NS, pass_s * NS
+    dt_ns = max(dt_ns, sample_ns)  # a coarse grid time at least
+    if on_grid:  # the step ends on the coarse grid
+        dt_ns = max(sample_ns, (t0_ns + dt_ns) // sample_ns * sample_ns - t0_ns)
+    t1_ns, t0_s = t0_ns + dt_ns, t0_ns / NS
+    if los:
+        held = np.array([a, -a, 0.5 * a, 1e-3 * a, 0.0, -1e-3 * a, t0_s, kd, 1e-4 * kd, 0.0,
+                         scale, 1e-3 * scale])
+
+        def state(dt):
+            return fast.propagate_held_los(t0_s, y, dt, held, MODEL)
+    else:
+        held = np.array([a, -a, 0.5 * a])
+
+        def state(dt):
+            return fast.propagate_held(y, dt, held, MODEL)
+    y1 = state(dt_ns * 1e-9)
+    t, ys, els = sampled(los, t0_ns, t1_ns, y, y1, held, sample_ns, pass_ns, maybe_pass)
+    # The grid's rows (the Python rule of sim.dense.TrajectorySampler.step)
+    grid = set(range((t0_ns // sample_ns + 1) * sample_ns, t1_ns + 1, sample_ns))
+    if maybe_pass and pass_ns:
+        grid |= set(range((t0_ns // pass_ns + 1) * pass_ns, t1_ns + 1, pass_ns))
+    kept = [tk for tk in sorted(grid) if tk % sample_ns == 0 or
+            fast.look(tk / NS, state((tk - t0_ns) * 1e-9), MODEL)[0] >= EPSILON_rad]
+    assert t.tolist() == kept
+    want = np.array([state((tk - t0_ns) * 1e-9) for tk in kept]).reshape(-1, 6)
+    look_el = [[fast.look(tk / NS, yk, MODEL)[0]] for tk, yk in zip(kept, ys)]
+    secs = [sampling.seconds_of_ns(tk) for tk in kept + [t0_ns, 2**53 - 1, 2**53 + 1]]
+    check("sampled step", {
+        "sampled positions": (ys[:, :3], want[:, :3]),
+        "sampled velocities": (ys[:, 3:], want[:, 3:]),
+        "sampled elevations": (els, np.array(look_el).reshape(-1, 1)),
+        "seconds of ns": (secs, [tk / NS for tk in kept + [t0_ns, 2**53 - 1, 2**53 + 1]])})
+    if kept and kept[-1] == t1_ns:
+        assert ys[-1].tobytes() == y1.tobytes()  # the step's own end state
+    # Resumed after every row (a buffer of one): the same rows, bit for bit
+    t_1, ys_1, els_1 = sampled(los, t0_ns, t1_ns, y, y1, held, sample_ns, pass_ns, maybe_pass,
+                               cap=1)
+    assert np.array_equal(t_1, t) and ys_1.tobytes() == ys.tobytes()
+    assert els_1.tobytes() == els.tobytes()
+
+
+def test_seconds_of_ns_is_pythons_division():
+    """Random integers from 0 to 2^63 ns, and the neighbours of 2^53: Python's correctly
+    rounded ``int / int``, bit for bit."""
+    rng = np.random.default_rng(5)
+    ts = [int(x) for x in rng.integers(0, 2**63 - 1, size=20000, dtype=np.int64)]
+    ts += [int(x) for x in rng.integers(0, 4 * 10**16, size=20000, dtype=np.int64)]
+    ts += [2**53 + k for k in range(-1000, 1000)]
+    assert all(sampling.seconds_of_ns(t) == t / NS for t in ts)
 
 
 # --- The register is complete -------------------------------------------------------------

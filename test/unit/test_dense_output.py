@@ -13,9 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from laser_station.physics import fast
 from laser_station.physics.frames import look_angles
 from laser_station.scenario import load_scenario
-from laser_station.sim import assembly, engine
+from laser_station.sim import assembly, dense, engine
 from laser_station.sim.result import Figures
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -165,3 +166,57 @@ def test_trajectory_is_bounded_by_max_rows():
     t = run.trajectory["t_s"][:-1]
     seen = run.trajectory["elevation_deg"][:-1] >= s.laser.min_elevation_deg
     assert np.allclose(t[~seen] % info["sample_s"], 0.0, rtol=0, atol=1e-9)
+
+
+_PYTHON_PATH_CASES = {
+    "events, drag": (DEFAULT, {}),
+    "fixed": (DEFAULT, {"integrator.policy": "fixed", "stop.max_duration_s": 7200.0}),
+    "network": (NETWORK, {"stop.max_duration_s": 21600.0}),
+    "thinned": (DEFAULT, {"stop.max_duration_s": 86400.0, "output.max_rows": 1000,
+                          "laser.max_engagements_per_pass": 0}),
+    "passes only, thinned": (DEFAULT, {"stop.max_duration_s": 864000.0,
+                                       "atmosphere.model": "none",
+                                       "laser.coupling_N_per_W": 1e-8,
+                                       "output.sample_s": 0.0, "output.max_rows": 1000}),
+}
+
+
+@pytest.mark.parametrize("case", list(_PYTHON_PATH_CASES))
+def test_compiled_samples_agree_with_the_python_path(case, monkeypatch):
+    """The compiled samples (one call a step, integrated on from one grid time to the next)
+    against the Python path they replaced (``state_in_step`` afresh from the step's start and
+    ``fast.look`` per sample): the same rows at the same times, thinned alike; positions
+    within 1 cm (the two integrations' pieces differ; where a step crosses a density band
+    edge both lose their order: measured 0.7 mm on the default run, 1.0 mm on the network,
+    7.0 mm on config/literature/phipps2012_lodr.yaml, 5e-7 m without drag); each elevation
+    ``fast.look``'s at its own row, bit for bit."""
+    source, sets = _PYTHON_PATH_CASES[case]
+    s = load_scenario(source, sets)
+    monkeypatch.setattr(dense, "COMPILED_SAMPLES", False)
+    old = engine.simulate(s)
+    monkeypatch.setattr(dense, "COMPILED_SAMPLES", True)
+    new = engine.simulate(s)
+    a, b = old.trajectory, new.trajectory
+    assert list(a) == list(b) and np.array_equal(a["t_s"], b["t_s"]) and len(a["t_s"]) > 100
+    assert old.summary()["trajectory"] == new.summary()["trajectory"]
+    for k in POSITION:
+        assert np.max(np.abs(a[k] - b[k])) < 0.01 * METRE, k
+    names, models = s.station_names(), assembly.station_models(s)
+    y = np.stack([b[k] for k in POSITION + ("vx_m_s", "vy_m_s", "vz_m_s")], axis=1)
+    for name, model in zip(names, models):
+        col = b["elevation_deg" if len(names) == 1 else f"elevation_deg@{name}"]
+        look = [np.degrees(fast.look(t, yk, model)[0]) for t, yk in zip(b["t_s"], y)]
+        assert np.array_equal(col, look), name
+
+
+def test_a_sample_at_a_step_end_is_the_step_end_state():
+    """The fixed policy's 10 s steps end on the 30 s grid: there the sample is the step's own
+    end state (the series' row at the next step's start), bit for bit."""
+    s = load_scenario(DEFAULT, {"integrator.policy": "fixed", "stop.max_duration_s": 7200.0,
+                                "atmosphere.model": "none", "output.decimate_s": 0.0})
+    run = engine.simulate(s)
+    tr, ts = run.trajectory, run.timeseries
+    t, it, iseries = np.intersect1d(tr["t_s"], ts["t_s"], return_indices=True)
+    assert len(t) > 50  # the 30 s grid, and the 1 s pass grid on the fine 0.5 s steps
+    for k in POSITION + ("vx_m_s", "vy_m_s", "vz_m_s"):
+        assert np.array_equal(tr[k][it], ts[k][iseries]), k

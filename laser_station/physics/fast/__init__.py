@@ -18,7 +18,9 @@ Modules, each with the physics and sources of what it holds:
 - ``held``: :func:`propagate_held`, the stepping engine's per-step propagator;
 - ``geometry``: :func:`look`, :func:`line_of_sight`, :func:`perigee_radius_m`;
 - ``events``: the event functions and their location, :func:`integrate_segment` (the reference
-  integrator), :class:`SegmentResult`, :class:`Event`.
+  integrator), :class:`SegmentResult`, :class:`Event`;
+- ``stepping`` and ``sampling`` (imported as modules, not in ``__all__``): the events policy's
+  laser-off steps, and a step's dense output (``sampling.sample_step``, ``sim.dense``).
 - ``twins``: the register of numpy/numba twins (``TWINS``) and of the public functions with
   none (``NO_TWIN``), with tolerances and reasons.
 
@@ -136,4 +138,13 @@ def warm_up() -> float:
     event_values(0.0, y, model)
     integrate_segment(0.0, y, 10.0, model, firing=True)
     line_of_sight(0.0, y, model)
+    hold = np.zeros(12)
+    propagate_held_los(0.0, y, 1.0, hold, model)
+    # The dense output's kernel (a module of its own, as ``stepping``): runs without a time
+    # series, such as engine.warm_up's, do not reach it.
+    from laser_station.physics.fast.sampling import sample_step
+    buf = (np.empty(4, dtype=np.int64), np.empty((4, 6)), np.empty((4, 1)))
+    for los, held in ((True, hold), (False, np.zeros(3))):
+        sample_step(los, 0.0, 0, 10**9, y, held, model.packed, model.packed, 250_000_000,
+                    100_000_000, True, 4, 0, y.copy(), 0, *buf)
     return time.perf_counter() - t0

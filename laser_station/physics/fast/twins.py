@@ -160,6 +160,26 @@ TWINS = (
          "frames.look_angles", "random look", 1e-12, "norm", "rad", "as 'look elevation'"),
     Twin("line of sight range rate", "geometry.line_of_sight", "[8] range rate",
          "frames.look_angles", "random look", 1e-9, "norm", "m/s", "as 'look range rate'"),
+    Twin("sampled positions", "sampling.sample_step",
+         "r at a step's grid times (either held equation)",
+         "held.propagate_held_los / propagate_held from the step's start to each time "
+         "(TimeMaster.state_in_step, the Python path it replaced)", "sampled step", 1e-4,
+         "max", "m",
+         "integrated on from one grid time to the next instead of afresh from the start: the "
+         "pieces' DOP853 errors (rtol 1e-12, atol 1e-6 m) differ, micrometres over a 600 s "
+         "step (measured on 300 random steps: 2.8e-6 m); where a step crosses a density band "
+         "edge both lose their order there and differ by millimetres (fast/sampling.py)"),
+    Twin("sampled velocities", "sampling.sample_step", "v at a step's grid times",
+         "as 'sampled positions'", "sampled step", 1e-7, "max", "m/s",
+         "as 'sampled positions' (measured: 4.7e-9 m/s)"),
+    Twin("sampled elevations", "sampling.sample_step", "each station's elevation at the rows",
+         "geometry.look at the row's own state and t_ns / NS_PER_S", "sampled step", 0.0,
+         "max", "rad", "the same kernel (look_kernel, then asin) at the same time "
+         "(seconds_of_ns equals Python's int / int): bit for bit"),
+    Twin("seconds of ns", "sampling.seconds_of_ns", "t_ns / 1e9",
+         "Python's int / int (correctly rounded)", "sampled step", 0.0, "max", "s",
+         "one rounding below 2^53 ns; above, q + r / 1e9 lands on the same double (the "
+         "kernel's docstring has the bound): bit for bit, 0 to 2^63 ns"),
     Twin("coast plan", "stepping.plan_coast", "a laser-off step's length and hold",
          "sim.stepping.EventStepper's Python step (OrbitStepper.drag_split, _event_step, "
          "StepPolicy.reach_ns, OrbitStepper.hold)", "coast runs", 0.0, "max", "-",
