@@ -350,11 +350,10 @@ class PropagatorNode(ScenarioNode):
         return any(t.visible for t in self.tm.ledger.stations.values())
 
     def _publish_samples(self, t0_ns: int, seen0: bool) -> None:
-        """The samples inside the step just taken from ``t0_ns`` (``sim.dense``, as
-        ``sim.engine.simulate`` takes them), on ``debris/trajectory`` (none: nothing)."""
-        points = [(t, y) for t, y, _ in self.dense.step(t0_ns, self.tm.t_ns,
-                                                         seen0 or self._seen(),
-                                                         self.tm.state_in_step)]
+        """The samples inside the step just taken from ``t0_ns`` (``sim.dense``'s
+        ``sample_step``, the call ``sim.engine.simulate`` makes), on ``debris/trajectory``
+        (none: nothing)."""
+        points = self.dense.sample_step(self.tm, seen0 or self._seen(), collect=True)
         if self._first_sample is not None:
             points.insert(0, self._first_sample)
             self._first_sample = None
