@@ -192,16 +192,45 @@ def icosphere_mesh(radius_m: float, level: int) -> Mesh:
                   [8, 6, 7], [9, 8, 1]], dtype=np.int64)
     v /= np.linalg.norm(v, axis=1)[:, None]
     for _ in range(level):
-        edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
-        unique, inverse = np.unique(edges, axis=0, return_inverse=True)
-        mid = v[unique[:, 0]] + v[unique[:, 1]]
-        mid /= np.linalg.norm(mid, axis=1)[:, None]
-        ab, bc, ca = inverse.reshape(3, len(f)) + len(v)
-        v = np.concatenate([v, mid])
-        a, b, c = f.T
-        f = np.concatenate([np.stack(s, axis=1) for s in
-                            ((a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca))])
+        v, f = _split4(v, f)
+        v /= np.linalg.norm(v, axis=1)[:, None]
     return Mesh(r * v, f)
+
+
+def _split4(v, f):
+    """Each triangle into four at its edges' midpoints (shared edges get one new vertex)."""
+    edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+    unique, inverse = np.unique(edges, axis=0, return_inverse=True)
+    mid = 0.5 * (v[unique[:, 0]] + v[unique[:, 1]])
+    ab, bc, ca = inverse.reshape(3, len(f)) + len(v)
+    a, b, c = f.T
+    f = np.concatenate([np.stack(s, axis=1) for s in
+                        ((a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca))])
+    return np.concatenate([v, mid]), f
+
+
+def subdivided_mesh(mesh: Mesh, times: int) -> Mesh:
+    """The same polyhedron with each facet split in four ``times`` times (flat: same shape).
+
+    For the shadow test, which lights or darkens a facet whole by its centroid: finer facets
+    follow a shadow's edge more closely. The area matrix, volume and mass are unchanged.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    times : int
+        0 to 6 (``4^times`` as many facets).
+
+    Returns
+    -------
+    Mesh
+    """
+    if not (isinstance(times, int) and 0 <= times <= 6):
+        raise ValueError(f"times = {times!r}; expected an integer 0 <= times <= 6")
+    v, f = mesh.vertices_body_m.copy(), mesh.triangles.copy()
+    for _ in range(times):
+        v, f = _split4(v, f)
+    return Mesh(v, f, faces_per_wall=mesh.faces_per_wall)
 
 
 def box_mesh(lengths_m) -> Mesh:
@@ -344,7 +373,8 @@ def _solid_moments(a, b, c):
 
     Signed tetrahedra (0, a, b, c), each with ``V = a . (b x c) / 6``, centroid ``(a+b+c)/4``
     and ``integral r r^T dV = V/20 (a a^T + b b^T + c c^T + s s^T)``, ``s = a + b + c``
-    (Tonon 2004, J. Math. Stat. 1(1):8, for a tetrahedron with one vertex at the origin).
+    (Kallay 2006, "Computing the Moment of Inertia of a Solid Defined by a Triangle Mesh",
+    J. Graphics Tools 11(2); Tonon 2004, J. Math. Stat. 1(1):8, for a general tetrahedron).
     """
     vol = np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0
     s = a + b + c
@@ -461,7 +491,7 @@ class PulseImpulse:
 
 def _beam(k_body):
     k = np.asarray(k_body, dtype=np.float64)
-    if k.shape[0] != 3 or k.ndim > 2:
+    if k.ndim not in (1, 2) or k.shape[0] != 3:
         raise ValueError(f"k_body has shape {k.shape}; expected (3,) or (3, N)")
     norm = np.linalg.norm(k, axis=0)
     if not (np.abs(norm - 1.0) <= 1e-9).all():

@@ -236,6 +236,21 @@ def test_dumbbell_torque_and_shadow_are_the_rigid_body_sums():
     assert unshadowed.impulse_body_N_s[0] == pytest.approx(j.sum(), rel=1e-13)
 
 
+def test_a_partial_shadow_is_resolved_by_finer_facets():
+    """Beam along -x: the small cube (0.5 m) hides the middle quarter of the big cube's +x
+    face, so the impulse is Cm phi (0.25 + 1 - 0.25) m^2. Whole-facet shadows by centroid:
+    the 12-facet cube's two face triangles both fall in the shadow (0.25 m^2 only); split
+    twice, the face is a 4 x 4 grid whose lines run along the shadow's edge: exact."""
+    k = np.array([-1.0, 0.0, 0.0])
+    exact = CM_N_S_J * PHI_J_M2 * 1.0
+    coarse = fm.pulse_impulse(_dumbbell(), PHI_J_M2, k, CM_N_S_J)
+    assert -coarse.impulse_body_N_s[0] == pytest.approx(0.25 * exact, rel=1e-13)
+    fine_bell = fm.subdivided_mesh(_dumbbell(), 2)
+    assert fine_bell.volume_m3 == pytest.approx(_dumbbell().volume_m3, rel=1e-14)
+    fine = fm.pulse_impulse(fine_bell, PHI_J_M2, k, CM_N_S_J)
+    assert fine.impulse_body_N_s == pytest.approx([-exact, 0, 0], rel=1e-13, abs=1e-13 * exact)
+
+
 # --- properties ---------------------------------------------------------------------------------
 
 quaternion = st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4).filter(
