@@ -304,6 +304,27 @@ def test_mirror_image_reflects_impulse_as_a_vector_and_torque_as_an_axial_vector
         -mirror @ a.angular_impulse_body_N_m_s, abs=1e-13 * scale)
 
 
+@pytest.mark.parametrize("body", [_random_convex_mesh(1), _dumbbell()], ids=["convex", "bell"])
+def test_many_beams_at_once_are_each_beam_alone(body):
+    """Broadcasting: k of shape (3, N) gives (3, N), column by column the (3,) answers, on the
+    convex path and on the ray-cast one."""
+    k = np.random.default_rng(9).normal(size=(3, 6))
+    k /= np.linalg.norm(k, axis=0)
+    def cm(phi):
+        return coupling_coefficient_N_s_J(phi, IR)
+    batch = fm.pulse_impulse(body, 3.0 * IR.optimum_fluence_J_m2, k, cm)
+    assert batch.impulse_body_N_s.shape == batch.angular_impulse_body_N_m_s.shape == (3, 6)
+    for i in range(6):
+        one = fm.pulse_impulse(body, 3.0 * IR.optimum_fluence_J_m2, k[:, i], cm)
+        assert one.impulse_body_N_s.shape == (3,)
+        scale = np.linalg.norm(one.impulse_body_N_s)  # and 1 m for the angular impulse
+        assert batch.impulse_body_N_s[:, i] == pytest.approx(one.impulse_body_N_s,
+                                                             abs=1e-14 * scale)
+        assert batch.angular_impulse_body_N_m_s[:, i] == pytest.approx(
+            one.angular_impulse_body_N_m_s, abs=1e-14 * scale)
+        assert (batch.lit[:, i] == one.lit).all()
+
+
 @pytest.mark.parametrize("seed", range(4))
 def test_mesh_area_matrix_gives_the_facet_sum(seed):
     """Cm phi G k equals the facet sum for a constant Cm; G symmetric, positive semi-definite,
