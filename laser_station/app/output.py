@@ -1,5 +1,5 @@
-"""Writing a run's results: ``summary.json``, ``timeseries.csv``, ``trajectory.csv`` and PNG
-plots."""
+"""Writing a run's results: ``summary.json``, ``timeseries.csv``, ``trajectory.csv``,
+``ephemeris.oem`` (``app.oem``), ``trajectory.czml`` (``app.czml``) and PNG plots."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ import sys
 
 import numpy as np
 
+from laser_station.app.czml import samples_of, write_run_czml
 from laser_station.app.files import replaced
 from laser_station.app.oem import states_of, write_run_ephemeris
 from laser_station.app.plots import (  # noqa: F401 - the plots' helpers, as before
@@ -152,11 +153,13 @@ def planned_outputs(result: SimResult) -> list[str]:
     return (["summary"] + (["timeseries"] if result.timeseries else [])
             + (["trajectory"] if getattr(result, "trajectory", None) else [])
             + (["ephemeris"] if states_of(result) is not None else [])
+            + (["czml"] if samples_of(result) is not None else [])
             + [name for name, _ in plot_jobs(result)])
 
 
 def write_all(result: SimResult, out_dir: Path, parallel: bool | None = None) -> dict:
-    """Write summary, time series, ephemeris (``ephemeris.oem``) and plots; return {name: path}.
+    """Write summary, time series, trajectory, ephemeris (``ephemeris.oem``), CZML
+    (``trajectory.czml``) and plots; return {name: path}.
 
     ``parallel`` (None: :data:`PARALLEL_ROWS` decides): a forked child draws part of the
     plots while this process writes the time series and the rest; the files are the same
@@ -193,6 +196,9 @@ def write_all(result: SimResult, out_dir: Path, parallel: bool | None = None) ->
     oem = write_run_ephemeris(result, out_dir)  # ephemeris.oem: CCSDS OEM of the trajectory
     if oem:
         paths["ephemeris"] = oem
+    czml = write_run_czml(result, out_dir)  # trajectory.czml: the samples for Cesium
+    if czml:
+        paths["czml"] = czml
     drawn = {p.stem: p for p in mine}
     drawn.update({name: out_dir / f"{name}.png" for name in theirs})
     for name, _ in jobs:
