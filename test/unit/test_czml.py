@@ -57,15 +57,20 @@ def default_run():
 
 @pytest.fixture(scope="module")
 def written(default_run, tmp_path_factory):
+    """write_all's files without the plots (seconds of drawing this test does not look at),
+    and the names planned_outputs gave for them."""
     out = tmp_path_factory.mktemp("run")
-    paths = output.write_all(default_run, out, parallel=False)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(output, "plot_jobs", lambda result: [])
+        paths = output.write_all(default_run, out, parallel=False)
+        planned = output.planned_outputs(default_run)
+    assert list(paths) == planned and "czml" in planned
     return paths, json.loads(paths["czml"].read_text())
 
 
 def test_the_document_reads_back_as_czml(default_run, written):
     paths, doc = written
     assert paths["czml"] == paths["summary"].parent / "trajectory.czml"
-    assert list(paths) == output.planned_outputs(default_run)
     # czml3's own models read the file and give back what json reads.
     assert Document.load(paths["czml"]).to_dict() == doc
     head = doc[0]
@@ -154,6 +159,26 @@ def test_a_networks_intervals_from_the_series_are_the_ledgers(default_run):
     got = czml.firing_intervals_s(Network())
     assert got["b"] == []
     assert np.array_equal(got["a"], default_run.engagement_intervals_s)
+
+
+def test_a_networks_beams_are_its_stations_engagements(tmp_path):
+    """A real network (config/examples/network.yaml, 5 h: six engagements at three stations):
+    each station's beam intervals are as many and as long as the ledger's figures for it, and
+    together they are the run's engagement intervals."""
+    run = engine.simulate(load_scenario(ROOT / "config" / "examples" / "network.yaml",
+                                        ["stop.max_duration_s=18000"]))
+    doc = json.loads(czml.write_run_czml(run, tmp_path).read_text())
+    epoch = datetime(2025, 1, 1, tzinfo=timezone.utc)  # the example's orbit.epoch_utc
+    seen = []
+    for name, figures in run.stations.items():
+        (beam,) = [p for p in doc if p["id"] == f"beam/{name}"]
+        spans = [[(t - epoch).total_seconds() for t in _interval(iv)]
+                 for iv in beam["availability"]]
+        assert len(spans) == figures["engagements"] >= 1, name
+        assert sum(b - a for a, b in spans) == pytest.approx(figures["laser_on_time_s"],
+                                                             abs=1e-5), name
+        seen += spans
+    assert np.allclose(sorted(seen), run.engagement_intervals_s, rtol=0, atol=0.5e-6)
 
 
 def test_sparse_samples_are_joined_by_lines(tmp_path):
