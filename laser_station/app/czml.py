@@ -5,9 +5,10 @@ AnalyticalGraphicsInc/czml-writer's wiki): a list of packets, the first one ``id
 "document"`` with ``version = "1.0"``, a name and the clock; each later packet one object.
 This module writes, from :func:`laser_station.app.czml.czml_packets`:
 
-- ``document``: the run's scenario as its name (the plots' title line), the clock over the
-  samples' interval from the scenario epoch, :data:`CLOCK_MULTIPLIER` simulated seconds per
-  second, looping;
+- ``document``: the run's scenario as its name (``output.name``, the scenario file's name
+  unless it sets one; without either, the plots' title) and the title as its description,
+  the clock over the samples' interval from the scenario epoch, :data:`CLOCK_MULTIPLIER`
+  simulated seconds per second, looping;
 - ``debris``: the sampled position (``result.trajectory``, the dense output), a path (the
   orbit's trail, one period behind the debris), a point and a label;
 - ``station/NAME`` for each station: a point and a label at its WGS84 position;
@@ -248,11 +249,12 @@ def write_run_czml(result, out_dir) -> Path | None:
     stations = [(st["name"], Site.from_degrees(st["latitude_deg"], st["longitude_deg"],
                                                st["altitude_m"])) for st in sites_of(sc)]
     norad = (getattr(result, "target", None) or {}).get("norad_id")
-    title = run_title(result).splitlines()
+    # The plots' title, its lines joined again: what was run, the laser, the outcome.
+    title = " ".join(run_title(result).splitlines())
     packets = czml_packets(
-        t, ecef_positions_m(t, r_eci, epoch_utc), epoch_utc, name=title[0],
-        stations=stations, firing=firing_intervals_s(result),
-        debris_name=f"NORAD {norad}" if norad else "debris",
-        description=(f"{'; '.join(title)}. Positions: Earth-fixed (TEME rotated by GMST, "
-                     f"UT1 = UTC, no polar motion), from the run's dense-output samples."))
+        t, ecef_positions_m(t, r_eci, epoch_utc), epoch_utc,
+        name=(sc.get("output") or {}).get("name") or title, stations=stations,
+        firing=firing_intervals_s(result), debris_name=f"NORAD {norad}" if norad else "debris",
+        description=(f"{title}. Positions: Earth-fixed (TEME rotated by GMST, UT1 = UTC, no "
+                     f"polar motion), from the run's dense-output samples."))
     return write_czml(Path(out_dir) / "trajectory.czml", packets)

@@ -75,7 +75,8 @@ def test_the_document_reads_back_as_czml(default_run, written):
     assert Document.load(paths["czml"]).to_dict() == doc
     head = doc[0]
     assert (head["id"], head["version"]) == ("document", "1.0")
-    assert head["name"] == plots.run_title(default_run).splitlines()[0]
+    assert head["name"] == default_run.scenario["output"]["name"] == "default"  # its file's
+    assert head["description"].startswith(" ".join(plots.run_title(default_run).splitlines()))
     ids = [p["id"] for p in doc]
     assert len(set(ids)) == len(ids)
     assert ids[1:] == ["debris", "station/thesis_station", "beam/thesis_station"]
