@@ -62,15 +62,17 @@ def test_run_trajectory_is_the_engines(default_run):
         np.testing.assert_array_equal(run_traj[name], sim.trajectory[name], err_msg=name)
     assert len(run_traj["t_s"]) > 500  # 30 s apart over 3.7 h, 1 s in the pass
     assert res.result.trajectory_info == sim.trajectory_info
-    a = (res.out_dir / "ephemeris.oem").read_text().splitlines()
-    b = None
     import tempfile
 
+    from laser_station.app.czml import write_run_czml
     from laser_station.app.oem import write_run_ephemeris
     with tempfile.TemporaryDirectory() as tmp:
-        b = write_run_ephemeris(sim, Path(tmp)).read_text().splitlines()
-    assert [x for x in a if not x.startswith("CREATION_DATE")] == \
-        [x for x in b if not x.startswith("CREATION_DATE")]
+        oem = write_run_ephemeris(sim, Path(tmp)).read_text().splitlines()
+        czml = write_run_czml(sim, Path(tmp)).read_text()
+    ours = (res.out_dir / "ephemeris.oem").read_text().splitlines()
+    assert [x for x in ours if not x.startswith("CREATION_DATE")] == \
+        [x for x in oem if not x.startswith("CREATION_DATE")]
+    assert (res.out_dir / "trajectory.czml").read_text() == czml
 
 
 def test_bag_has_markers_every_120_s_and_map_points_every_60_s(default_run):
