@@ -43,7 +43,7 @@ from thesis_baseline import (  # test/physics/thesis_baseline.py
     thesis_model,
 )
 
-from laser_station.physics import fast
+from laser_station.physics import attitude, fast
 from laser_station.physics.atmosphere import (
     height_above_ellipsoid_m,
     height_above_sphere_m,
@@ -55,6 +55,7 @@ from laser_station.physics.constants import (
 )
 from laser_station.physics.drag import drag_acceleration_m_s2
 from laser_station.physics.fast import twins
+from laser_station.physics.fast.attitude import propagate_split
 from laser_station.physics.frames import look_angles
 from laser_station.physics.gravity import (
     accel_gravity_m_s2,
@@ -118,7 +119,8 @@ def check(case, pairs):
 
 
 # The cases of the register this file draws (the rest: test/unit/test_coast_kernels.py).
-CASES = ("leo state", "gain", "band edges", "held step", "orbit of steps", "random look")
+CASES = ("leo state", "gain", "band edges", "held step", "orbit of steps", "random look",
+         "attitude steps")
 
 
 @settings(max_examples=300, deadline=None)
@@ -280,6 +282,24 @@ def test_twins_on_random_looks():
 
 
 # --- The register is complete -------------------------------------------------------------
+
+@settings(max_examples=50, deadline=None)
+@given(q=st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4).filter(
+           lambda v: sum(x * x for x in v) > 0.01),
+       w_rad_s=st.lists(st.floats(-0.2, 0.2), min_size=3, max_size=3),
+       moments=st.lists(st.floats(1.0, 2.0), min_size=3, max_size=3),
+       tau=st.lists(st.floats(-1e-3, 1e-3), min_size=3, max_size=3),
+       h_s=st.floats(0.01, 1.0))
+def test_twins_over_attitude_steps(q, w_rad_s, moments, tau, h_s):
+    # moments in [1, 2] always make a rigid body (each at most the sum of the others).
+    q0 = np.array(q) / np.linalg.norm(q)
+    inertia = np.array(moments) * 1e-3
+    L0 = inertia * np.array(w_rad_s)
+    got_q, got_L = propagate_split(q0, L0, inertia, np.array(tau) * 1e-3, h_s, 40)
+    want_q, want_L = attitude.split_steps(q0, L0, inertia, h_s, 40, np.array(tau) * 1e-3)
+    check("attitude steps", {"attitude split q": (got_q, want_q),
+                             "attitude split L": (got_L, want_L)})
+
 
 def _public_functions() -> set[str]:
     """``module.function`` of every public function of physics/fast/'s modules (compiled or

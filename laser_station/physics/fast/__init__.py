@@ -19,6 +19,8 @@ Modules, each with the physics and sources of what it holds:
 - ``geometry``: :func:`look`, :func:`line_of_sight`, :func:`perigee_radius_m`;
 - ``events``: the event functions and their location, :func:`integrate_segment` (the reference
   integrator), :class:`SegmentResult`, :class:`Event`.
+- ``attitude``: :func:`~laser_station.physics.fast.attitude.propagate_split`, the compiled
+  rigid-body splitting of ``physics.attitude`` (not yet used by the engine);
 - ``twins``: the register of numpy/numba twins (``TWINS``) and of the public functions with
   none (``NO_TWIN``), with tolerances and reasons.
 

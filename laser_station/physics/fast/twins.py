@@ -170,6 +170,15 @@ TWINS = (
          "sim.stepping.EventStepper's Python step (step_held, StepPolicy.looks, "
          "perigee_altitude_m, TimeMaster._values)", "coast runs", 0.0, "max", "-",
          "as 'coast plan'"),
+    Twin("attitude split q", "attitude.propagate_split", "the quaternion after 40 steps",
+         "attitude.split_steps (constant torque)", "attitude steps", 1e-14, "max", "1",
+         "the same operations in the same order (numba's math and Python's): only rounding of "
+         "some 3000 operations differs; a swapped stage or sign is off by the step's own "
+         "rotation, 1e-2 (measured: 0)"),
+    Twin("attitude split L", "attitude.propagate_split", "the principal-frame L after 40 "
+         "steps", "attitude.split_steps (constant torque)", "attitude steps", 1e-13,
+         "relative", "1", "as 'attitude split q' (a body at rest held absolutely: floor 1e-9 "
+         "kg m^2/s)", floor=1e-9),
 )
 
 _CROSS = "test/physics/test_fast_crosscheck.py"
