@@ -17,26 +17,33 @@ Conventions
 
 Equations
 ---------
-Euler's equations and the quaternion kinematics (Landau & Lifshitz, *Mechanics*, 3rd ed.,
-Sec. 36, Eq. 36.5; Markley & Crassidis 2014, *Fundamentals of Spacecraft Attitude
-Determination and Control*, Eq. 3.20 for q' = q (x) [omega / 2, 0])::
+Euler's equations (Landau & Lifshitz, *Mechanics*, 3rd ed., Sec. 36) and the quaternion
+kinematics of Hamilton's convention with a body-frame omega (Sola 2017, "Quaternion kinematics
+for the error-state Kalman filter", arXiv:1711.02508, Sec. 4)::
 
     I d(omega)/dt = torque - omega x (I omega),        dq/dt = 1/2 q (x) [omega, 0].
 
 The propagator (:func:`propagate_attitude`) does not integrate these with a Runge-Kutta
-method. In the principal frame the kinetic energy splits as H = H_1 + H_2 + H_3,
-H_i = L_i^2 / (2 I_i), and the flow of each H_i is exact and elementary: a rotation of the
-body about its principal axis e_i by theta = L_i h / I_i, the body-frame L turning by
--theta (McLachlan 1993, Phys. Rev. Lett. 71:3043; Touma & Wisdom 1994, Astron. J. 107:1189;
-Dullweber, Leimkuhler & McLachlan 1997, J. Chem. Phys. 107:5840; Hairer, Lubich & Wanner
-2006, *Geometric Numerical Integration*, 2nd ed., Sec. VII.5). Every sub-flow conserves the
-inertial angular momentum and |L| exactly (to rounding), so the method does too; the energy
-error of a symplectic method stays bounded, without drift. The symmetric step
-R_1(h/2) R_2(h/2) R_3(h) R_2(h/2) R_1(h/2) is second order; Yoshida's composition (1990,
-Phys. Lett. A 150:262, sixth order, solution A, 7 stages) raises it to sixth. A body torque
-enters as a kick, L += torque h/2, before and after each stage (Strang splitting): exact for
-a torque constant in the body frame or depending on time and attitude only, as the laser's
-does (the lit facets depend on the attitude, not on the spin).
+method but splits the Hamiltonian (Lie-Poisson splitting: McLachlan 1993, Phys. Rev. Lett.
+71:3043; Touma & Wisdom 1994, Astron. J. 107:1189; Dullweber, Leimkuhler & McLachlan 1997,
+J. Chem. Phys. 107:5840; Hairer, Lubich & Wanner 2006, *Geometric Numerical Integration*,
+2nd ed., Sec. VII.5). In the principal frame, with I_mid the middle moment::
+
+    H = |L|^2 / (2 I_mid) + c_a L_a^2 / 2 + c_b L_b^2 / 2,    c_i = 1/I_i - 1/I_mid,
+
+a and b the other two axes. Each part's flow is exact and elementary: |L|^2 / (2 I_mid) turns
+the body about L by |L| h / I_mid and leaves the body-frame L alone; c_i L_i^2 / 2 turns the
+body about e_i by theta = c_i L_i h and the body-frame L by -theta. |L|^2 is a Casimir, so
+the first part commutes with the others and only the remainder's split is an approximation:
+a sphere or an axisymmetric body (c_a or c_b = 0) is exact to rounding. Every sub-flow
+conserves the inertial angular momentum and |L| exactly (to rounding), so the method does
+too; the energy error of a symplectic method stays bounded, without drift. The symmetric
+step S(h) = P(h/2) R_a(h/2) R_b(h) R_a(h/2) P(h/2) (P the spin about L) is second order;
+Yoshida's composition (1990, Phys. Lett. A 150:262, sixth order, solution A, 7 stages)
+raises it to sixth. A body torque enters as a kick, L += torque h/2, before and after each
+stage (Strang splitting). The kick is the exact flow of a torque constant in the body frame or
+depending on time and attitude only, as the laser's will (its lit facets depend on the
+attitude, not on the spin), so the composition keeps its order.
 """
 
 from __future__ import annotations
@@ -48,9 +55,10 @@ from scipy import special
 
 from laser_station.physics.fast.attitude import YOSHIDA6, propagate_split
 
-#: Largest rotation angle per step, rad: the step is this over |L| / I_min (the fastest
-#: sub-rotation's rate bound). Measured (docs/attitude.md): a day of a 7 deg/s asymmetric
-#: tumble keeps the energy to 1e-12 (4e-11 at 0.2 rad, 3e-9 at 0.4 rad: the sixth order).
+#: Largest split rotation angle per step, rad: the step is this over the fastest split rate
+#: (torque-free: max |c_i| |L|; with a torque: |L| / I_min, module docstring). Measured
+#: (docs/attitude.md): a day of a 1-10 deg/s tumbling plate keeps the energy to 1.9e-12
+#: (1.2e-10 at 0.2 rad, 7.7e-9 at 0.4 rad: the sixth order).
 STEP_ANGLE_rad = 0.1
 
 
@@ -104,8 +112,8 @@ def rotation_matrix(q):
     Returns
     -------
     (3, 3) ndarray
-        The proper orthogonal matrix with ``v_inertial = R @ v_body`` (Markley & Crassidis
-        2014, Eq. 2.125, scalar last).
+        The proper orthogonal matrix with ``v_inertial = R @ v_body`` (Hamilton's
+        convention, scalar last: scipy's ``Rotation.from_quat(q).as_matrix()``, a test).
     """
     x, y, z, w = np.asarray(q, dtype=float) / np.linalg.norm(q)
     return np.array([
@@ -215,8 +223,8 @@ def rotational_energy_J(omega_body_rad_s, inertia_kg_m2):
 def euler_rates_rad_s2(omega_body_rad_s, inertia_kg_m2, torque_body_N_m=None):
     """Euler's equations: ``d(omega)/dt = I^-1 (torque - omega x I omega)``, rad/s^2, (3,).
 
-    Landau & Lifshitz, *Mechanics*, Sec. 36, Eq. 36.5 (there in principal axes; the tensor
-    form holds in any body frame).
+    Landau & Lifshitz, *Mechanics*, Sec. 36 (there in principal axes; the tensor form holds
+    in any body frame).
     """
     w = np.asarray(omega_body_rad_s, dtype=float)
     inertia = inertia_matrix(inertia_kg_m2)
@@ -225,7 +233,7 @@ def euler_rates_rad_s2(omega_body_rad_s, inertia_kg_m2, torque_body_N_m=None):
 
 
 def quaternion_rate(q, omega_body_rad_s):
-    """``dq/dt = q (x) [omega_body / 2, 0]``, 1/s, (4,) (Markley & Crassidis 2014, Eq. 3.20)."""
+    """``dq/dt = q (x) [omega_body / 2, 0]``, 1/s, (4,) (Sola 2017, Sec. 4; module docstring)."""
     return quat_multiply(q, np.concatenate([0.5 * np.asarray(omega_body_rad_s), [0.0]]))
 
 
@@ -276,9 +284,10 @@ def split_steps(q0, L0_kg_m2_s, inertia_kg_m2, h_s, n_steps, torque_N_m=None, t0
     :func:`propagate_attitude` calls for a constant torque). Each stage of weight w (Yoshida
     1990, sixth order, solution A) is::
 
-        K(w h/2) R_1(w h/2) R_2(w h/2) R_3(w h) R_2(w h/2) R_1(w h/2) K(w h/2)
+        K(w h/2) P(w h/2) R_a(w h/2) R_b(w h) R_a(w h/2) P(w h/2) K(w h/2)
 
-    with R_i the exact flow of H_i = L_i^2 / (2 I_i) (module docstring) and K(s) the kick
+    with P the exact spin about L, R_i the exact flow of c_i L_i^2 / 2 (module docstring;
+    a, b the axes of the smallest and largest moments) and K(s) the kick
     L += torque s. Time advances with the rotations, so the second kick of a stage reads
     the torque at its end. The quaternion is renormalised after every step.
 
@@ -345,7 +354,8 @@ def propagate_attitude(q0, omega0_body_rad_s, inertia_kg_m2, dt_s, torque=None, 
 
     The sixth-order Lie-Poisson splitting (module docstring, :func:`split_steps`) in the
     principal frame: ``n = ceil(dt / h_max)`` equal steps, ``h_max = step_angle_rad /
-    (|L| / I_min)``. Torque-free or with a constant body torque it runs compiled
+    rate``, rate = max |c_i| |L| torque-free and |L| / I_min with a torque (|L| bounded by
+    its start plus |torque| dt). Torque-free or with a constant body torque it runs compiled
     (``fast.attitude.propagate_split``); a callable torque runs the same steps in Python.
 
     Parameters
@@ -376,8 +386,10 @@ def propagate_attitude(q0, omega0_body_rad_s, inertia_kg_m2, dt_s, torque=None, 
     Notes
     -----
     Torque-free, the inertial angular momentum is conserved to rounding (a day of 10^5
-    steps: 1e-13 relative) and the energy to a bounded error of order
-    (step_angle)^6: 1e-12 at the default (docs/attitude.md has the measurements).
+    steps: 5e-13 relative) and the energy to a bounded error of order (step_angle)^6:
+    2e-12 at the default (docs/attitude.md has the measurements). The phase is not exact:
+    against Jacobi's solution the body-frame omega of a 5 deg/s tumbling plate is off by
+    6e-10 of |omega| after an hour, 5e-9 after a day.
     """
     if not dt_s >= 0.0:
         raise ValueError(f"dt_s = {dt_s}; expected a duration >= 0 s")
@@ -463,8 +475,8 @@ def axisymmetric_solution(q0, omega0_body_rad_s, inertia_transverse_kg_m2, inert
 
 
 def _jacobi_parameters(omega0_body_rad_s, inertia_kg_m2):
-    # Landau & Lifshitz Sec. 37 in the labelling where L^2 > 2 E I_2 (Eq. 37.10): for
-    # L^2 < 2 E I_2 axes 1 and 3 swap (their remark after Eq. 37.10). The swapped labels
+    # Landau & Lifshitz Sec. 37 in the labelling where L^2 > 2 E I_2 (their Sec. 37 formulas): for
+    # L^2 < 2 E I_2 axes 1 and 3 swap (their remark after them). The swapped labels
     # are a reflection, under which Euler's equations change sign, and so do the closed
     # forms' derivatives once I_1 > I_3: the same formulas hold, nothing to undo.
     inertia = np.asarray(inertia_kg_m2, dtype=float)
@@ -491,7 +503,7 @@ def _jacobi_parameters(omega0_body_rad_s, inertia_kg_m2):
 def asymmetric_omega_body_rad_s(omega0_body_rad_s, inertia_kg_m2, t_s):
     """Body-frame omega of a torque-free asymmetric top at ``t_s``: Jacobi's solution.
 
-    Landau & Lifshitz, *Mechanics*, 3rd ed., Sec. 37, Eqs. 37.10-37.11, for I_1 < I_2 < I_3
+    Landau & Lifshitz, *Mechanics*, 3rd ed., Sec. 37, for I_1 < I_2 < I_3
     and L^2 > 2 E I_2 (axes 1 and 3 swap below)::
 
         omega_1 = a_1 cn(u, m),  omega_2 = s a_2 sn(u, m),  omega_3 = s a_3 dn(u, m),
@@ -530,7 +542,7 @@ def asymmetric_omega_body_rad_s(omega0_body_rad_s, inertia_kg_m2, t_s):
 def omega_period_s(omega0_body_rad_s, inertia_kg_m2):
     """The period of the body-frame omega of a torque-free asymmetric top, s: 4 K(m) / lambda.
 
-    Landau & Lifshitz Sec. 37, Eq. 37.12 (symbols as in :func:`asymmetric_omega_body_rad_s`).
+    Landau & Lifshitz Sec. 37 (symbols as in :func:`asymmetric_omega_body_rad_s`).
     Near the intermediate axis the component along it reverses every half period: the
     Dzhanibekov flip.
     """

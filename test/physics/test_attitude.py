@@ -105,6 +105,31 @@ def test_a_day_of_tumbling_conserves_L_and_E(rate_deg_s):
     assert np.ptp(np.array(w_spread), axis=0).max() > 0.1 * rate_deg_s * DEG_S
 
 
+def test_the_energy_error_is_sixth_order_in_the_step():
+    # Yoshida's composition of a symmetric step: halving the step divides the (bounded) energy
+    # error by 2^6 = 64; a broken stage weight leaves a second-order method (a factor 4).
+    q0 = att.random_attitude(np.random.default_rng(23))
+    w0 = np.array([3.0, -4.0, 5.0]) * DEG_S
+    E0 = att.rotational_energy_J(w0, PLATE_kg_m2)
+    err = []
+    for angle_rad in (0.4, 0.2):
+        q, w, worst = q0, w0, 0.0
+        for _ in range(12):
+            q, w = att.propagate_attitude(q, w, PLATE_kg_m2, 300.0, step_angle_rad=angle_rad)
+            worst = max(worst, abs(att.rotational_energy_J(w, PLATE_kg_m2) / E0 - 1.0))
+        err.append(worst)
+    assert 32.0 < err[0] / err[1] < 128.0, err
+
+
+def test_bad_durations_and_inertias_are_refused():
+    with pytest.raises(ValueError, match="dt_s"):
+        att.propagate_attitude([0, 0, 0, 1], [0, 0, 1], PLATE_kg_m2, -1.0)
+    with pytest.raises(ValueError, match="I_1 < I_2 < I_3"):
+        att.omega_period_s([0, 1, 0], [2.0, 2.0, 3.0])
+    q, w = att.propagate_attitude([0, 0, 0, 2.0], [0, 0, 1], PLATE_kg_m2, 0.0)
+    assert np.array_equal(q, [0, 0, 0, 1.0]) and np.array_equal(w, [0, 0, 1.0])
+
+
 def test_against_dop853_with_a_full_tensor():
     R = Rotation.from_rotvec([0.3, -0.2, 0.5]).as_matrix()
     inertia = R @ np.diag(PLATE_kg_m2) @ R.T
@@ -143,8 +168,9 @@ def test_axisymmetric_closed_form():
         q, w = att.propagate_attitude(q, w, inertia, 50.0)
         t_s += 50.0
         q_want, w_want = att.axisymmetric_solution(q0, w0, inertia[0], inertia[2], t_s)
-        assert np.abs(w - w_want).max() < 1e-10
-        assert same_rotation(q, q_want) < 1e-9
+        # Exact by construction (the split remainder vanishes for I_1 = I_2): rounding only.
+        assert np.abs(w - w_want).max() < 1e-13
+        assert same_rotation(q, q_want) < 1e-12
     # The body-frame omega has precessed: (I3 - I1) / I1 omega_3 t is radians, not zero.
     assert abs(w[0] - w0[0]) > 1e-2 * DEG_S
 

@@ -14,7 +14,7 @@ import math
 from numba import njit
 import numpy as np
 
-# Yoshida (1990), Phys. Lett. A 150:262, Table 1, sixth order, solution A: w1, w2, w3 with
+# Yoshida (1990), Phys. Lett. A 150:262, sixth order, solution A: w1, w2, w3 with
 # w0 = 1 - 2 (w1 + w2 + w3); the stages are w3 w2 w1 w0 w1 w2 w3 (physics.attitude).
 _W = (-1.17767998417887, 0.235573213359357, 0.784513610477560)
 YOSHIDA6 = np.array([_W[2], _W[1], _W[0], 1.0 - 2.0 * sum(_W), _W[0], _W[1], _W[2]])
