@@ -18,9 +18,15 @@ Modules, each with the physics and sources of what it holds:
 - ``held``: :func:`propagate_held`, the stepping engine's per-step propagator;
 - ``geometry``: :func:`look`, :func:`line_of_sight`, :func:`perigee_radius_m`;
 - ``events``: the event functions and their location, :func:`integrate_segment` (the reference
+<<<<<<< HEAD
   integrator), :class:`SegmentResult`, :class:`Event`;
 - ``stepping`` and ``sampling`` (imported as modules, not in ``__all__``): the events policy's
   laser-off steps, and a step's dense output (``sampling.sample_step``, ``sim.dense``).
+=======
+  integrator), :class:`SegmentResult`, :class:`Event`.
+- ``attitude``: :func:`~laser_station.physics.fast.attitude.propagate_split`, the compiled
+  rigid-body splitting of ``physics.attitude`` (not yet used by the engine);
+>>>>>>> hF
 - ``twins``: the register of numpy/numba twins (``TWINS``) and of the public functions with
   none (``NO_TWIN``), with tolerances and reasons.
 
