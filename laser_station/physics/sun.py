@@ -20,7 +20,7 @@ The low-accuracy solar coordinates of Meeus (1998, *Astronomical Algorithms*, 2n
 plus one term Meeus's series leaves out: the Earth's monthly motion about the Earth-Moon
 barycentre, ``+ (mu / (1 + mu)) (a_Moon / 1 au) sin D = 6.4 arcsec sin D`` in ``lambda``
 (``mu`` the Moon/Earth mass ratio, ``D`` the Moon's mean elongation, Meeus Eq. 47.2); it lowers
-the largest error against astropy from 0.0094 to 0.008 deg.
+the largest error against astropy from 0.0094 to 0.0079 deg.
 
 ``lambda`` is the apparent longitude (aberration -0.00569 deg, the nutation's 18.6-year term in
 longitude) on the true ecliptic and equinox of date, ``eps`` the true obliquity, so
@@ -30,18 +30,20 @@ moved from the true to the mean equinox along the true equator by the equation o
 equinoxes, ``alpha_TEME = alpha_true - dpsi cos(eps)`` (up to 1.1 s of time, 0.0044 deg;
 leaving it out would give errors to 0.013 deg). Neglected: the other nutation terms
 (<= 1.3 arcsec) and the equation of the equinoxes' small terms (< 0.003 arcsec), the planets'
-perturbations of the Earth's orbit (Jupiter's and Venus's some 5-7 arcsec each) and the
+perturbations of the Earth's orbit (several arcsec each from Venus and Jupiter) and the
 Moon's beyond the term above: what the remaining 0.008 deg is.
 
 Why not the Astronomical Almanac's low-precision Sun (Section C, ``L = 280.460 + 0.9856474 n``,
 ``g = 357.528 + 0.9856003 n``, ``lambda = L + 1.915 sin g + 0.020 sin 2g``; Vallado 2013,
 Algorithm 29, has the same with more digits): it is this series truncated to first order in
 T, the equation of the centre's secular decrease (0.0024 deg by 2050) dropped. Measured
-against astropy over 2000-2050 its direction errs by up to 0.0109 deg (0.0104 deg with
-Vallado's digits), over the 0.01 deg asked for; this one's by 0.009 deg.
+against astropy at the test's 400 dates of 2000-2050, with the conversion to TEME above, its
+direction errs by up to 0.0109 deg (0.0104 deg with Vallado's digits; 0.0103 and 0.0098 deg
+as published, without nutation): at or over the 0.01 deg asked for, with no margin. Meeus's
+series errs by up to 0.0094 deg, and by 0.0079 deg with the Moon's term.
 
 Time: UTC (as everywhere in the project) plus TT - UTC = 69.184 s (``constants.TT_MINUS_UTC_s``,
-exact since 2017; 5 s too large in 2000, i.e. 0.0002 deg of solar longitude); TDB - TT
+exact since 2017; 5 s too large in 2000, i.e. 0.00006 deg of solar longitude); TDB - TT
 (< 2 ms) is neglected.
 
 The shadow (:func:`shadow_function`)
@@ -147,7 +149,7 @@ def sun_position_eci_m(epoch_jd_utc, t_s=0.0):
     Meeus (1998), Ch. 25, low accuracy, with the nutation's main term; the equations are in
     the module docstring. Meeus quotes 0.01 deg. Measured against astropy 8.0 (ERFA's epv00
     with aberration, in astropy's TEME) at 400 random dates of 2000-2050 the direction errs by
-    at most 0.008 deg, rms 0.0036 deg; the distance by less than 1e-4 (relative)
+    at most 0.0079 deg, rms 0.0035 deg; the distance by less than 1e-4 (relative)
     (``test/physics/test_sun.py``). Valid a few centuries either side of 2000.
     """
     n_day = _days_from_j2000_tt(epoch_jd_utc, t_s)
@@ -310,9 +312,11 @@ def sun_elevation_rad(site: Site, rotation: EarthRotation, t_s):
 
     Notes
     -----
-    Accuracy: the Sun's direction (:func:`sun_position_eci_m`, <= 0.004 deg measured) plus
-    UT1 - UTC (< 0.9 s, i.e. <= 0.0038 deg of Earth rotation); measured against astropy's AltAz
-    with pressure 0 over 2025, hourly, at two stations: see ``test/physics/test_sun.py``.
+    Accuracy: the Sun's direction (:func:`sun_position_eci_m`, <= 0.008 deg) plus UT1 - UTC
+    (< 0.9 s, i.e. <= 0.0038 deg of Earth rotation). Measured against astropy's AltAz with
+    pressure 0, hourly over 2025, with astropy's UT1 set to UTC: 0.0066 deg at most at
+    Stuttgart, 0.0072 deg at Mount Stromlo (0.0067 and 0.0073 deg with its real UT1;
+    ``test/physics/test_sun.py``).
     """
     t = np.asarray(t_s, dtype=float)
     r_sun_eci = sun_position_eci_m(rotation.epoch_jd_ut1, t)

@@ -7,16 +7,18 @@ fit good to about 4 km, with aberration) in GCRS, transformed to astropy's ``TEM
 or to ``AltAz`` with pressure 0 (no refraction).
 
 - The Sun's direction at 400 seeded random dates of 2000-2050 within 0.01 deg
-  (measured: 0.0078 deg at most, rms 0.0036 deg).
+  (measured: 0.0079 deg at most, rms 0.0035 deg).
 - Its elevation at two stations, hourly over 2025, within 0.01 deg of astropy's AltAz with
-  astropy's UT1 forced to UTC (the project's assumption); with astropy's real UT1 the two
-  differ by the Earth's rotation in |UT1 - UTC| (0.00015 deg at most in 2025, |UT1 - UTC| <
-  0.05 s), which a test bounds by ``omega |UT1 - UTC|``; the largest possible |UT1 - UTC| (0.9 s)
-  would add at most 0.0038 deg.
+  astropy's UT1 forced to UTC (the project's assumption; measured 0.0066 deg at Stuttgart,
+  0.0072 deg at Mount Stromlo); with astropy's real UT1 the two differ by the Earth's rotation
+  in |UT1 - UTC| (<= 0.095 s in 2025, i.e. <= 0.0004 deg), which the test bounds by
+  ``omega |UT1 - UTC|``; the largest possible |UT1 - UTC| (0.9 s) would add at most 0.0038 deg,
+  still inside 0.01 deg.
 - Shadow entries and exits for three orbits over a day within 1 s of a brute-force
   computation on a 0.1 s grid from astropy's Sun with a different formulation of the same cones
   (Vallado 2013, Algorithm 34, SHADOW: the umbral and penumbral cones about the Earth-Sun
-  axis); the penumbra's lit fraction monotone across each crossing.
+  axis); the penumbra's lit fraction monotone across each crossing. Measured: 0.13 s at most
+  (168 crossings; the brute force's own resolution is 0.05 s).
 - Properties: nu = 1 on the dayside, 0 on the anti-Sun axis below the umbra's apex, within
   [0, 1] everywhere above the surface.
 """
@@ -37,17 +39,25 @@ from laser_station.physics.constants import (
     R_SUN_m,
     SECONDS_PER_DAY_s,
 )
-from laser_station.physics.frames import EarthRotation, julian_date_from_iso, Site
+from laser_station.physics.frames import EarthRotation, Site, julian_date_from_iso
 from laser_station.physics.sun import (
+    ShadowEvent,
     find_shadow_crossings,
     shadow_function,
     shadow_margins_rad,
-    ShadowEvent,
     sun_elevation_rad,
     sun_position_eci_m,
 )
 
-np.seterr(all="raise")
+
+@pytest.fixture(autouse=True)
+def _raise_on_fp_errors():
+    """House style 7: floating-point errors raise here (underflow aside: a subnormal
+    component is no physics error), restored after each test so no other module inherits it."""
+    old = np.seterr(all="raise", under="ignore")
+    yield
+    np.seterr(**old)
+
 
 DEG = math.pi / 180.0
 SUN_DIRECTION_TOL_deg = 0.01  # issue 23: "a Sun position good to 0.01 deg"
@@ -66,9 +76,9 @@ def astropy_sun():
     from astropy.utils import data, iers
     iers.conf.auto_download = False  # the bundled IERS-A/B tables of astropy-iers-data
     data.conf.allow_internet = False  # and no attempt at a leap-second file either
-    import astropy.units as u
-    from astropy.coordinates import AltAz, EarthLocation, get_sun, ITRS, TEME
+    from astropy.coordinates import ITRS, TEME, AltAz, EarthLocation, get_sun
     from astropy.time import Time
+    import astropy.units as u
 
     def quiet(fn):
         def wrapped(*args, **kwargs):
@@ -303,10 +313,8 @@ def test_a_coarse_grid_finds_the_same_crossings():
 # --- properties of the shadow function ------------------------------------------------------
 
 _dates = st.floats(julian_date_from_iso("2000-01-01"), julian_date_from_iso("2050-12-31"))
-# a direction as (longitude, sine of latitude): uniform on the sphere (rounded to 1e-9: no
-# subnormal components, which np.seterr(all="raise") would stop at as an underflow)
-_directions = st.tuples(st.floats(0.0, 2.0 * math.pi), st.floats(-1.0, 1.0)).map(
-    lambda v: (round(v[0], 9), round(v[1], 9)))
+# a direction as (longitude, sine of latitude): uniform on the sphere
+_directions = st.tuples(st.floats(0.0, 2.0 * math.pi), st.floats(-1.0, 1.0))
 
 
 def _unit(v):
