@@ -19,6 +19,7 @@ or to ``AltAz`` with pressure 0 (no refraction).
   (Vallado 2013, Algorithm 34, SHADOW: the umbral and penumbral cones about the Earth-Sun
   axis); the penumbra's lit fraction monotone across each crossing. Measured: 0.13 s at most
   (168 crossings; the brute force's own resolution is 0.05 s).
+- A grazing eclipse shorter than the grid step is found (the minimisation between grid points).
 - Properties: nu = 1 on the dayside, 0 on the anti-Sun axis below the umbra's apex, within
   [0, 1] everywhere above the surface.
 """
@@ -367,3 +368,47 @@ def test_nu_broadcasts_and_is_nan_below_the_surface():
     nu = shadow_function(r, r_sun[:, None])
     assert nu.shape == (3,) and nu[0] == 1.0 and nu[1] == 0.0 and math.isnan(nu[2])
     assert isinstance(shadow_function(r[:, 0], r_sun), float)
+
+
+def test_a_grazing_eclipse_shorter_than_the_step_is_found():
+    """A circular orbit whose night side just dips into the penumbra (and not the umbra): the
+    dip lasts under the 120 s grid step, no grid point sees it, and the minimisation between
+    grid points still finds both crossings, where a 1 s grid puts them."""
+    jd = julian_date_from_iso("2025-03-20T00:00:00Z")
+    s_hat = sun_position_eci_m(jd)
+    s_hat = s_hat / np.linalg.norm(s_hat)
+    e1 = np.cross(s_hat, [0.0, 0.0, 1.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(s_hat, e1)
+    r_m = R_EARTH_WGS84_m + 600.0e3
+    n_rad_s = math.sqrt(MU_EARTH_m3_s2 / r_m ** 3)
+    quarter_s = 0.5 * math.pi / n_rad_s  # the closest approach to the shadow's axis
+
+    def orbit(beta_rad):
+        u1 = -math.cos(beta_rad) * s_hat + math.sin(beta_rad) * e2
+
+        def state_at(t_s):
+            theta = n_rad_s * np.asarray(t_s, dtype=float) - 0.5 * math.pi
+            r = r_m * (np.outer(u1, np.cos(theta)) + np.outer(e1, np.sin(theta)))
+            return r, np.zeros_like(r)
+        return state_at
+
+    def deepest(beta_rad):  # the penumbra margin at the closest approach, rad
+        r = orbit(beta_rad)(np.array([quarter_s]))[0]
+        return float(shadow_margins_rad(r, sun_position_eci_m(jd, quarter_s)[:, None])[0][0])
+
+    lo, hi = 0.0, 0.5 * math.pi  # deepest(lo) < 0 < deepest(hi): bisect to a -2e-5 rad graze
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if deepest(mid) < -2.0e-5 else (lo, mid)
+    state_at = orbit(lo)
+    window = (quarter_s - 1000.0, quarter_s + 1000.0)
+    grid = np.linspace(*window, math.ceil(2000.0 / 120.0) + 1)  # find_shadow_crossings's grid
+    assert np.all(shadow_margins_rad(state_at(grid)[0],
+                                     sun_position_eci_m(jd, grid))[0] > 0.0)  # grid misses it
+    coarse = find_shadow_crossings(state_at, jd, *window, step_s=120.0)
+    fine = find_shadow_crossings(state_at, jd, *window, step_s=1.0)
+    assert [c.event for c in coarse] == [ShadowEvent.PENUMBRA_ENTRY, ShadowEvent.PENUMBRA_EXIT]
+    assert [c.event for c in fine] == [c.event for c in coarse]
+    np.testing.assert_allclose([c.t_s for c in coarse], [c.t_s for c in fine], atol=1e-5)
+    assert 0.0 < coarse[1].t_s - coarse[0].t_s < 120.0
