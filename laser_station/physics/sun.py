@@ -65,7 +65,7 @@ from __future__ import annotations
 
 import enum
 import math
-from typing import Callable, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
@@ -99,6 +99,9 @@ from laser_station.physics.constants import (
 )
 from laser_station.physics.frames import EarthRotation, Site
 
+# The trajectory type and the search's grid and tolerance: the pass finder's.
+from laser_station.physics.passes import DEFAULT_STEP_s, DEFAULT_TIME_TOL_s, StateFunction
+
 __all__ = [
     "ShadowCrossing",
     "ShadowEvent",
@@ -109,11 +112,6 @@ __all__ = [
     "sun_position_eci_m",
 ]
 
-# t_s (N,) -> (r_eci_m (3, N), v_eci_m_s (3, N)), as in physics.passes.
-StateFunction = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
-
-DEFAULT_STEP_s = 10.0
-DEFAULT_TIME_TOL_s = 1.0e-6
 _DEG = math.pi / 180.0
 # The Earth about the Earth-Moon barycentre, seen from the Sun (constants.py): 3.1e-5 rad.
 _MOON_WOBBLE_rad = (MOON_EARTH_MASS_RATIO / (1.0 + MOON_EARTH_MASS_RATIO)
