@@ -342,7 +342,7 @@ class _Viewer:
         # a run without samples).
         self.dense = s.output.sample_s > 0 or s.output.pass_sample_s > 0
         self.quiet = node.record == "passes"
-        self._orbit = assembly.make_orbit_stepper(s) if self.quiet else None
+        self._orbit = node._orbit if self.quiet else None  # the recorder's own (passes rule)
         self.held: dict[int, tuple] = {}  # step stamp -> (forces, firing) held over it
         # Per viewer topic: its publisher and its connection in the bag.
         self.out = {spec.name: (node.pub(spec), node.writer.add_connection(
